@@ -1,0 +1,41 @@
+cmake_minimum_required(VERSION 3.16)
+project(e2vins CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+
+option(E2VINS_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+if(E2VINS_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(catkin REQUIRED COMPONENTS
+  roscpp rosbag std_msgs sensor_msgs nav_msgs geometry_msgs visualization_msgs
+  cv_bridge image_transport tf2_ros topic_tools)
+find_package(Eigen3 REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc video features2d calib3d imgcodecs highgui)
+find_package(Ceres REQUIRED)
+
+catkin_package()
+
+# Libraries under common/, feature_tracker/, event_frontend/, e2vins_estimator/
+# are ROS-free; only targets built from a nodes/ folder or tools/ link ROS.
+set(E2VINS_ROS_INCLUDE_DIRS ${catkin_INCLUDE_DIRS})
+set(E2VINS_ROS_LIBRARIES ${catkin_LIBRARIES})
+
+add_subdirectory(common)
+add_subdirectory(event_frontend)
+add_subdirectory(feature_tracker)
+add_subdirectory(e2vins_estimator)
+add_subdirectory(tools)
+
+if(CATKIN_ENABLE_TESTING)
+  enable_testing()
+  add_subdirectory(test)
+endif()

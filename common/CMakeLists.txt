@@ -1,0 +1,5 @@
+file(GLOB E2VINS_COMMON_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(e2vins_common ${E2VINS_COMMON_SOURCES})
+target_include_directories(e2vins_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(e2vins_common PUBLIC Eigen3::Eigen ${OpenCV_LIBS})
+target_include_directories(e2vins_common SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})

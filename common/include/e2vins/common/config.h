@@ -1,0 +1,117 @@
+// The one validated configuration of E2-VINS, read from a VINS-Fusion style
+// YAML file (%YAML:1.0, cv::FileStorage) plus the e2vins keys of DESIGN.md §4.
+// Built once at start-up and passed down explicitly; never a global.
+#pragma once
+
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "e2vins/common/camera_model.h"
+#include "e2vins/common/config_error.h"
+
+namespace e2vins {
+
+enum class DynamicityMode { kOff, kResidual, kEvents };
+const char* toString(DynamicityMode mode);
+// Parses "off" | "residual" | "events"; returns false for anything else.
+bool parseDynamicityMode(const std::string& text, DynamicityMode* mode);
+
+// Frames-to-events converter parameters (V2E-like), with sensible defaults.
+struct EventSynthesisConfig {
+  double threshold_pos = 0.2;      // log-intensity contrast threshold, ON
+  double threshold_neg = 0.2;      // OFF
+  double threshold_sigma = 0.03;   // per-pixel spread of the thresholds
+  double refractory_period = 1e-4; // s
+  double shot_noise_rate = 0.1;    // Hz per pixel
+  double leak_rate = 0.05;         // Hz per pixel
+  double log_eps = 1e-3;           // added to intensity in [0,1] before the log
+  unsigned seed = 1;
+};
+
+struct CameraConfig {
+  std::string calib_file;                   // resolved absolute path
+  std::shared_ptr<const CameraModel> model; // loaded from calib_file
+  Eigen::Matrix4d body_T_cam = Eigen::Matrix4d::Identity();
+};
+
+struct Config {
+  std::string source_file;  // the YAML this was read from (absolute)
+
+  // --- VINS-Fusion keys ---
+  bool use_imu = true;           // imu
+  int num_of_cam = 1;            // 1 = mono, 2 = stereo
+  std::string imu_topic;
+  std::string image0_topic;
+  std::string image1_topic;
+  std::string output_path;       // resolved, '~' expanded
+  int image_width = 0;
+  int image_height = 0;
+  std::vector<CameraConfig> cameras;  // num_of_cam entries
+  int estimate_extrinsic = 0;    // 0 fixed, 1 refine, 2 calibrate from scratch
+  bool multiple_thread = false;
+
+  // feature tracker
+  int max_cnt = 150;
+  int min_dist = 30;
+  double freq = 10.0;            // publish rate; 0 = every frame
+  double F_threshold = 1.0;
+  bool show_track = true;
+  bool flow_back = true;
+
+  // optimization
+  double max_solver_time = 0.04;   // s
+  int max_num_iterations = 8;
+  double keyframe_parallax = 10.0; // pixels
+  int window_size = 10;
+
+  // IMU noise (continuous time)
+  double acc_n = 0.1, gyr_n = 0.01, acc_w = 0.001, gyr_w = 1e-4;
+  double g_norm = 9.81;
+
+  // time offset camera vs IMU
+  bool estimate_td = false;
+  double td = 0.0;
+
+  // --- e2vins keys (DESIGN.md §4) ---
+  std::string event_topic;        // empty: no events
+  std::string event_calib_file;   // resolved; defaults to cam0's
+  std::shared_ptr<const CameraModel> event_camera;  // model of event_calib
+  double event_window = 0.03;
+  double event_momentum = 0.7;
+  double dyn_mask_thresh = 0.6;
+  DynamicityMode dynamicity_mode = DynamicityMode::kEvents;
+  double lambda_static = 2.0;
+  double lambda_event = 1.0;
+  double lambda_momentum = 0.2;
+  int alternating_max_iter = 3;
+  double alternating_converge = 0.9;
+  double margin_weight_thresh = 0.1;
+  int min_effective_features = 20;
+  EventSynthesisConfig event_synthesis;
+
+  // Keys seen in the file that nobody reads: warned about by the loader.
+  std::vector<std::string> unknown_keys;
+  // Other warnings worth one log line each (e.g. alias used).
+  std::vector<std::string> warnings;
+
+  bool hasEvents() const { return !event_topic.empty(); }
+  bool stereo() const { return num_of_cam == 2; }
+};
+
+// Reads and validates a config. Throws ConfigError on any problem.
+// Relative calibration paths resolve against the config's folder.
+Config loadConfig(const std::string& yaml_path);
+
+// Validates the value ranges of an already built config (loadConfig calls it;
+// code that edits a config, e.g. a --mode override, calls it again).
+void validateConfig(const Config& config);
+
+// Expands a leading '~' and, when relative, resolves against base_dir.
+std::string resolvePath(const std::string& path, const std::string& base_dir);
+
+}  // namespace e2vins

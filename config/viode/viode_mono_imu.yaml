@@ -1,0 +1,57 @@
+%YAML:1.0
+# VIODE (Minoda et al., RA-L 2021), mono + IMU. VIODE has no events: the
+# frames-to-events node of launch/viode.launch makes them on /cam0/events.
+imu: 1
+num_of_cam: 1
+imu_topic: "/imu0"
+image0_topic: "/cam0/image_raw"
+output_path: "~/e2vins_output/viode"
+cam0_calib: "cam0_pinhole.yaml"
+image_width: 752
+image_height: 480
+estimate_extrinsic: 0
+body_T_cam0: !!opencv-matrix
+   rows: 4
+   cols: 4
+   dt: d
+   data: [0., 0., 1., 0.,
+          1., 0., 0., 0.,
+          0., 1., 0., 0.,
+          0., 0., 0., 1.]
+
+acc_n: 0.1
+gyr_n: 0.01
+acc_w: 0.001
+gyr_w: 0.0001
+g_norm: 9.81
+
+event_topic: "/cam0/events"
+dynamicity_mode: "events"
+
+# feature tracker
+max_cnt: 150            # max number of tracked features
+min_dist: 30            # min distance between two features, px
+freq: 10                # publish rate of tracked features (Hz); 0 = every frame
+F_threshold: 1.0        # RANSAC threshold of the fundamental-matrix check, px
+show_track: 1           # publish the track image
+flow_back: 1            # forward-backward KLT check
+
+# optimization
+max_solver_time: 0.04   # s per solve
+max_num_iterations: 8
+keyframe_parallax: 10.0 # px
+
+estimate_td: 0
+td: 0.0
+
+# e2vins: event-based dynamicity (DESIGN.md §4)
+event_window: 0.03
+event_momentum: 0.7
+dyn_mask_thresh: 0.6
+lambda_static: 2.0
+lambda_event: 1.0
+lambda_momentum: 0.2
+alternating_max_iter: 3
+alternating_converge: 0.9
+margin_weight_thresh: 0.1
+min_effective_features: 20

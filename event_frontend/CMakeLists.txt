@@ -1,0 +1,11 @@
+file(GLOB E2VINS_event_frontend_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+if(E2VINS_event_frontend_SOURCES)
+  add_library(e2vins_event_frontend ${E2VINS_event_frontend_SOURCES})
+  target_include_directories(e2vins_event_frontend PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  target_link_libraries(e2vins_event_frontend PUBLIC e2vins_common)
+endif()
+
+# Nodes (ROS adapters) go below, one add_executable each, e.g.:
+# add_executable(event_frontend_node nodes/event_frontend_node.cpp)
+# target_include_directories(event_frontend_node SYSTEM PRIVATE ${E2VINS_ROS_INCLUDE_DIRS})
+# target_link_libraries(event_frontend_node e2vins_event_frontend ${E2VINS_ROS_LIBRARIES})

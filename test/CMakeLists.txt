@@ -1,0 +1,29 @@
+find_package(GTest REQUIRED)
+set(E2VINS_FIXTURES_DIR ${CMAKE_CURRENT_SOURCE_DIR}/fixtures)
+
+# e2vins_add_gtest(<name> SOURCES a.cpp ... LIBS lib ...)
+# One gtest executable registered with ctest; fixtures dir passed as env.
+function(e2vins_add_gtest name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} ${ARG_LIBS} GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE
+    E2VINS_SOURCE_DIR="${PROJECT_SOURCE_DIR}" E2VINS_FIXTURES_DIR="${E2VINS_FIXTURES_DIR}")
+  add_test(NAME ${name} COMMAND ${name})
+endfunction()
+
+set(E2VINS_PRIVATE_MASTER ${CMAKE_CURRENT_SOURCE_DIR}/ros/private_master.py)
+# e2vins_add_rostest(<name> <file.test>): rostest against a private master.
+function(e2vins_add_rostest name test_file)
+  add_test(NAME ${name}
+           COMMAND /usr/bin/python3 ${E2VINS_PRIVATE_MASTER} --
+                   /bin/bash -c "source ${CATKIN_DEVEL_PREFIX}/setup.bash && rostest --reuse-master ${test_file}")
+endfunction()
+
+# Every test/<module>/ with a CMakeLists.txt registers its own tests.
+file(GLOB E2VINS_TEST_DIRS LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
+foreach(dir ${E2VINS_TEST_DIRS})
+  if(IS_DIRECTORY ${dir} AND EXISTS ${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()

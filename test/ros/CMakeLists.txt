@@ -1,0 +1,3 @@
+# ROS integration tests: each runs under a private master (private_master.py).
+add_test(NAME ros_private_master_harness COMMAND /usr/bin/python3 ${E2VINS_PRIVATE_MASTER} --selftest)
+
