@@ -5,6 +5,21 @@ set(E2VINS_FIXTURES_DIR ${CMAKE_CURRENT_SOURCE_DIR}/fixtures)
 # One gtest executable registered with ctest; fixtures dir passed as env.
 function(e2vins_add_gtest name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  # A test whose sources are missing is registered as a failing test, so the
+  # tree still configures and the gap shows up in the counts.
+  set(missing "")
+  foreach(src ${ARG_SOURCES})
+    if(NOT IS_ABSOLUTE ${src})
+      set(src ${CMAKE_CURRENT_SOURCE_DIR}/${src})
+    endif()
+    if(NOT EXISTS ${src})
+      list(APPEND missing ${src})
+    endif()
+  endforeach()
+  if(missing OR NOT ARG_SOURCES)
+    add_test(NAME ${name} COMMAND /bin/sh -c "echo '${name}: missing sources: ${missing}'; exit 1")
+    return()
+  endif()
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} ${ARG_LIBS} GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE

@@ -1,0 +1,1 @@
+e2vins_add_gtest(test_event_codec SOURCES test_event_codec.cpp LIBS e2vins_event_frontend)
