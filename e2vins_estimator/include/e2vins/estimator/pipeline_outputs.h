@@ -1,0 +1,81 @@
+// The files a run writes (DESIGN.md §4): trajectory_tum.txt, timing.csv,
+// weights.csv, optional dynamicity PNGs, and summary.json at the end. Shared
+// by the estimator node and the offline runner.
+#pragma once
+
+#include <cstdio>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "e2vins/common/types.h"
+
+namespace e2vins {
+
+struct FrameTiming {
+  double t = 0.0;
+  double tracker_ms = 0.0, events_ms = 0.0, solve_ms = 0.0, total_ms = 0.0;
+};
+
+struct FeatureWeightRecord {
+  int64_t feature_id = 0;
+  double u = 0.0, v = 0.0;
+  double dynamicity = 0.0;
+  double weight = 1.0;
+};
+
+// A flat JSON object of numbers, strings, booleans and nested objects, enough
+// for summary.json without a JSON library.
+class JsonObject {
+ public:
+  void set(const std::string& key, double value);
+  void set(const std::string& key, int64_t value);
+  void set(const std::string& key, const std::string& value);
+  void set(const std::string& key, const char* value) { set(key, std::string(value)); }
+  void setBool(const std::string& key, bool value);
+  void set(const std::string& key, const JsonObject& value);
+  void setStrings(const std::string& key, const std::vector<std::string>& values);
+  std::string dump(int indent = 0) const;
+
+ private:
+  std::vector<std::pair<std::string, std::string>> entries_;  // key -> encoded value, in order
+};
+
+std::string jsonQuote(const std::string& text);
+
+class RunOutputs {
+ public:
+  // Creates out_dir (and dynamicity_dir when not empty). Throws
+  // std::runtime_error naming the path when it cannot.
+  RunOutputs(const std::string& out_dir, const std::string& dynamicity_dir = "");
+  ~RunOutputs();
+  RunOutputs(const RunOutputs&) = delete;
+  RunOutputs& operator=(const RunOutputs&) = delete;
+
+  void writePose(const TimedPose& pose);
+  void writeTiming(const FrameTiming& timing);
+  void writeWeights(double t, const std::vector<FeatureWeightRecord>& records);
+  // D in [0,1] (CV_32F) as a 16-bit PNG <t in ns>.png, value D * 65535.
+  void writeDynamicity(double t, const cv::Mat& dynamicity);
+  void writeSummary(const JsonObject& summary);
+  // Flushes every open file (called per frame by long runs, so a kill loses little).
+  void flush();
+
+  const std::string& dir() const { return dir_; }
+  size_t posesWritten() const { return poses_; }
+
+ private:
+  std::string dir_, dynamicity_dir_;
+  std::FILE* trajectory_ = nullptr;
+  std::FILE* timing_ = nullptr;
+  std::FILE* weights_ = nullptr;
+  size_t poses_ = 0;
+};
+
+// Creates a directory and its parents; false when it cannot.
+bool makeDirectories(const std::string& path);
+
+}  // namespace e2vins

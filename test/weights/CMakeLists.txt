@@ -1,0 +1,1 @@
+e2vins_add_gtest(test_dynamicity_weights SOURCES test_dynamicity_weights.cpp LIBS e2vins_estimator)

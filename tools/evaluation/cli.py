@@ -1,0 +1,454 @@
+"""`tools/evaluate`: accuracy and dynamicity quality of E2-VINS runs."""
+
+import argparse
+import csv
+import json
+import math
+import os
+import re
+import sys
+
+from . import masks as masks_mod
+from .errors import InputError
+from .metrics import ALIGNMENTS, SYNC_METHODS, evaluate_trajectory
+from .runs import describe_run, expand_run_args
+from .table import Table, column_title, fmt
+from .tum_io import read_tum
+
+PROG = "evaluate"
+
+DESCRIPTION = """\
+Evaluate E2-VINS runs against ground truth (ATE / RPE with evo) and, given
+motion masks, the quality of the dynamicity maps and feature weights.
+
+Each RUN is a folder with trajectory_tum.txt ('t tx ty tz qx qy qz qw') and
+optionally summary.json ("mode", "sequence", "level", "layout",
+"initialized", ...), weights.csv ('t,feature_id,u,v,dynamicity,weight') and
+dynamicity/<t ns>.png (16-bit, D * 65535). A folder that is not a run but
+holds runs below it (e.g. the --out folder of tools/run_suite) is expanded.
+
+Ground truth: --gt FILE, else groundtruth.txt (or gt.txt) inside the run
+folder, else beside it (in its parent folder). Motion masks: --masks DIR
+(8-bit <t ns>.png, 255 = moving), else a masks/ folder inside or beside the
+run; frames are matched by the nearest stamp within --mask-tol-ms.
+
+Table rows are modes (summary.json "mode", else the folder name), columns
+are sequence x level (summary.json, else parsed from folder names such as
+<layout>_<level>_s<seed>/<mode>). A run fails ("fail" in the table) when it
+did not initialize, its trajectory is missing, empty or shorter than
+--min-poses poses, or its ATE RMSE exceeds --fail-ratio of the ground-truth
+path length. "n/a" means it could not be judged (e.g. no ground truth).
+
+Written to --out: table.md, table.csv (ATE RMSE table), runs.csv (one line
+per run, all numbers), results.json (all numbers and the alignment used)
+and plots/*.png (trajectory top view and ATE over time per run, ATE per
+level per mode, ROC of the dynamicity maps)."""
+
+EPILOG = """\
+example:
+  tools/evaluate --out results/eval --align se3 \\
+      results/ecmd_high_s1/off results/ecmd_high_s1/residual results/ecmd_high_s1/events
+  tools/evaluate --out results/eval --masks data/ecmd_high_s1/masks results/
+  tools/evaluate --out ecmd_eval --gt Dense_street_day_easy_a/gt.txt \\
+      --sync interpolate --max-dt 0.05 runs/Dense_street_day_easy_a/events
+
+exit status: 0 if at least one run got an ATE, 1 if nothing could be
+evaluated, 2 on bad command-line arguments."""
+
+
+def build_parser():
+    p = argparse.ArgumentParser(
+        prog=PROG, description=DESCRIPTION, epilog=EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("runs", nargs="+", metavar="RUN", help="run folder(s)")
+    p.add_argument("--out", required=True, metavar="DIR",
+                   help="output folder (created if needed)")
+    p.add_argument("--gt", metavar="FILE",
+                   help="ground-truth TUM file for all runs (default: groundtruth.txt "
+                        "in or beside each run)")
+    p.add_argument("--masks", metavar="DIR",
+                   help="motion-mask folder for all runs (default: masks/ in or beside "
+                        "each run, if any)")
+    p.add_argument("--align", choices=sorted(ALIGNMENTS), default="se3",
+                   help="trajectory alignment: se3 = rotation+translation, no scale "
+                        "(default, metric VI); sim3 = with scale; posyaw = translation + "
+                        "yaw only")
+    p.add_argument("--max-dt", type=float, default=0.01, metavar="SEC",
+                   help="max time difference when matching poses to ground truth "
+                        "(default 0.01 s)")
+    p.add_argument("--sync", choices=SYNC_METHODS, default="nearest",
+                   help="pose association: nearest stamp within --max-dt (default), or "
+                        "interpolate the denser trajectory at the sparser one's stamps "
+                        "(for sparse ground truth, e.g. ECMD's 1 Hz gt.txt with "
+                        "--max-dt 0.05)")
+    p.add_argument("--min-poses", type=int, default=10, metavar="N",
+                   help="fewer (matched) poses than this is a failure (default 10)")
+    p.add_argument("--fail-ratio", type=float, default=0.10, metavar="F",
+                   help="ATE RMSE above F x path length is a failure (default 0.10)")
+    p.add_argument("--rpe-delta", type=float, default=1.0, metavar="M",
+                   help="RPE over pose pairs this many metres apart (default 1.0)")
+    p.add_argument("--mask-tol-ms", type=float, default=1.0, metavar="MS",
+                   help="max stamp difference between a map/feature frame and its mask "
+                        "(default 1 ms)")
+    p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
+    return p
+
+
+def error(msg):
+    print(f"{PROG}: error: {msg}", file=sys.stderr)
+
+
+def warn(msg):
+    print(f"{PROG}: warning: {msg}", file=sys.stderr)
+
+
+class GroundTruthCache:
+    def __init__(self):
+        self._cache = {}
+
+    def get(self, path):
+        key = os.path.realpath(path)
+        if key not in self._cache:
+            try:
+                self._cache[key] = read_tum(path)
+            except InputError as e:
+                self._cache[key] = e
+        value = self._cache[key]
+        if isinstance(value, InputError):
+            raise value
+        return value
+
+
+def evaluate_run(path, args, gt_cache):
+    """Evaluate one run folder; returns (record dict, TrajectoryResult|None)."""
+    info = describe_run(path, gt=args.gt, masks=args.masks)
+    for note in info.notes:
+        error(note)
+    rec = {
+        "path": path, "mode": info.mode, "row": info.mode,
+        "sequence": info.column[0], "level": info.column[1],
+        "layout": info.layout, "seed": info.seed, "summary": info.summary,
+        "ground_truth": info.gt_path or None, "status": "n/a", "reason": "",
+        "trajectory": None, "masks": None,
+    }
+    reasons = []
+    failed = False
+    if not os.path.isdir(path):
+        error(f"{path}: run folder not found")
+        rec.update(status="fail", reason="run folder not found")
+        return rec, None
+    if info.summary.get("initialized") is False:
+        failed = True
+        reasons.append("not initialized")
+    code = info.summary.get("runner_exit_code")
+    if code not in (None, 0):
+        failed = True
+        why = info.summary.get("runner_error") or ""
+        reasons.append(f"runner exited with code {code}" + (f" ({why})" if why else ""))
+
+    traj = None
+    if not os.path.isfile(info.trajectory_path):
+        if not failed:  # else the summary already says why
+            reasons.append("no trajectory_tum.txt")
+        failed = True
+        if info.summary.get("initialized") is not False:
+            error(f"{info.trajectory_path}: trajectory file not found")
+    else:
+        try:
+            traj = read_tum(info.trajectory_path)
+        except InputError as e:
+            failed = True
+            reasons.append(str(e))
+            error(str(e))
+
+    result = None
+    if traj is not None:
+        if not info.gt_path:
+            msg = (f"{path}: no ground truth found (pass --gt or put groundtruth.txt "
+                   "in the run folder or its parent)")
+            error(msg)
+            reasons.append("no ground truth")
+        else:
+            try:
+                gt = gt_cache.get(info.gt_path)
+                result = evaluate_trajectory(
+                    traj, gt, alignment=args.align, max_dt=args.max_dt,
+                    min_poses=args.min_poses, fail_ratio=args.fail_ratio,
+                    rpe_delta=args.rpe_delta, sync_method=args.sync)
+                rec["trajectory"] = result.to_json()
+                if not result.ok:
+                    failed = True
+                if result.reason:
+                    reasons.append(result.reason)
+            except InputError as e:
+                error(str(e))
+                reasons.append(str(e))
+
+    if failed:
+        rec["status"] = "fail"
+    elif result is not None:
+        rec["status"] = "ok"
+    rec["reason"] = "; ".join(reasons)
+    rec["masks"] = evaluate_masks(info, args)
+    return rec, result
+
+
+def evaluate_masks(info, args):
+    """Dynamicity AUC and weight separation, or None without masks/data."""
+    if not info.masks_dir:
+        return None
+    has_dyn = os.path.isdir(info.dynamicity_dir)
+    has_w = os.path.isfile(info.weights_path)
+    if not has_dyn and not has_w:
+        if args.masks:
+            warn(f"{info.path}: no dynamicity/ or weights.csv to score against the masks")
+        return None
+    tol_ns = int(round(args.mask_tol_ms * 1e6))
+    out = {"masks_dir": info.masks_dir}
+    if has_dyn:
+        try:
+            out["dynamicity"] = masks_mod.dynamicity_auc(info.dynamicity_dir,
+                                                         info.masks_dir, tol_ns)
+        except InputError as e:
+            error(str(e))
+            out["dynamicity_error"] = str(e)
+    if has_w:
+        try:
+            out["weights"] = masks_mod.weight_separation(info.weights_path,
+                                                         info.masks_dir, tol_ns)
+        except InputError as e:
+            error(str(e))
+            out["weights_error"] = str(e)
+    return out
+
+
+def disambiguate_rows(records):
+    """Two runs in the same cell: label rows with the run folder as well."""
+    cells = {}
+    for r in records:
+        cells.setdefault((r["row"], r["sequence"], r["level"]), []).append(r)
+    for group in cells.values():
+        if len(group) > 1:
+            for r in group:
+                r["row"] = f'{r["mode"]} [{os.path.normpath(r["path"])}]'
+
+
+def ate_cell(rec):
+    if rec["status"] == "ok":
+        return fmt(rec["trajectory"]["ate"]["rmse"])
+    return rec["status"]
+
+
+def build_tables(records, alignment):
+    tables = {}
+    ate = Table(f"ATE RMSE [m] ({ALIGNMENTS[alignment]})")
+    pct = Table("ATE RMSE [% of path length]")
+    for r in records:
+        col = (r["sequence"], r["level"])
+        ate.set(r["row"], col, ate_cell(r))
+        pct.set(r["row"], col, fmt(r["trajectory"]["ate_percent"], 2)
+                if r["status"] == "ok" else r["status"])
+    tables["ate"] = ate
+    tables["ate_percent"] = pct
+    with_masks = [r for r in records if r["masks"]]
+    if any("dynamicity" in r["masks"] for r in with_masks):
+        auc = Table("ROC AUC of dynamicity D against motion masks")
+        for r in with_masks:
+            d = r["masks"].get("dynamicity")
+            auc.set(r["row"], (r["sequence"], r["level"]),
+                    fmt(d["auc"]) if d else "n/a")
+        tables["dynamicity_auc"] = auc
+    if any("weights" in r["masks"] for r in with_masks):
+        wt = Table("Median feature weight, moving / static (dynamicity moving / static)")
+        for r in with_masks:
+            w = r["masks"].get("weights")
+            text = "n/a"
+            if w:
+                text = (f'{fmt(w["median_weight_moving"], 2)} / {fmt(w["median_weight_static"], 2)}'
+                        f' ({fmt(w["median_dynamicity_moving"], 2)} / '
+                        f'{fmt(w["median_dynamicity_static"], 2)})')
+            wt.set(r["row"], (r["sequence"], r["level"]), text)
+        tables["weight_separation"] = wt
+    return tables
+
+
+def _safe(text):
+    return re.sub(r"[^A-Za-z0-9_.-]+", "_", text).strip("_") or "run"
+
+
+def make_plots(out_dir, records, results, alignment):
+    from . import plots
+
+    pdir = os.path.join(out_dir, "plots")
+    os.makedirs(pdir, exist_ok=True)
+    used = set()
+    curves = []
+    for rec, res in zip(records, results):
+        title = f'{rec["row"]} - {rec["sequence"]} {rec["level"]}'.strip()
+        stem = _safe(f'{rec["sequence"]}_{rec["level"]}_{rec["row"]}')
+        base, k = stem, 2
+        while stem in used:
+            stem, k = f"{base}_{k}", k + 1
+        used.add(stem)
+        rec["plots"] = []
+        if res is not None and res.est_xyz is not None:
+            f1 = os.path.join(pdir, f"{stem}_trajectory.png")
+            f2 = os.path.join(pdir, f"{stem}_ate.png")
+            t = f"{title}: ATE {res.ate_rmse:.3f} m" + ("" if res.ok else " (fail)")
+            plots.plot_trajectory(f1, t, res.gt_xyz, res.est_xyz)
+            plots.plot_ate_time(f2, t, res.t, res.ate_t)
+            rec["plots"] += [os.path.relpath(f1, out_dir), os.path.relpath(f2, out_dir)]
+        d = (rec["masks"] or {}).get("dynamicity")
+        if d:
+            curves.append((title, d["fpr"], d["tpr"], d["auc"]))
+    entries = [{"row": r["row"], "sequence": r["sequence"], "level": r["level"],
+                "status": r["status"],
+                "ate_rmse": (r["trajectory"] or {}).get("ate", {}).get("rmse")}
+               for r in records if r["status"] in ("ok", "fail")]
+    if entries:
+        plots.plot_ate_bars(os.path.join(pdir, "ate_by_level.png"), entries,
+                            ALIGNMENTS[alignment])
+    if curves:
+        plots.plot_roc(os.path.join(pdir, "roc.png"), curves)
+
+
+RUNS_CSV_COLUMNS = (
+    "path", "mode", "sequence", "level", "layout", "seed", "initialized", "resets",
+    "status", "ate_rmse",
+    "ate_mean", "ate_max", "ate_percent", "path_length", "n_est", "n_matched",
+    "coverage", "rpe_trans_rmse", "rpe_rot_rmse_deg", "dynamicity_auc",
+    "median_weight_moving", "median_weight_static", "median_dynamicity_moving",
+    "median_dynamicity_static", "weight_auc", "reason")
+
+
+def runs_csv_row(r):
+    t = r["trajectory"] or {}
+    ate = t.get("ate") or {}
+    m = r["masks"] or {}
+    d = m.get("dynamicity") or {}
+    w = m.get("weights") or {}
+    values = {
+        "path": r["path"], "mode": r["mode"], "sequence": r["sequence"],
+        "level": r["level"], "layout": r["layout"], "seed": r["seed"],
+        "initialized": (r["summary"] or {}).get("initialized"),
+        "resets": (r["summary"] or {}).get("resets"),
+        "status": r["status"], "ate_rmse": ate.get("rmse"), "ate_mean": ate.get("mean"),
+        "ate_max": ate.get("max"), "ate_percent": t.get("ate_percent"),
+        "path_length": t.get("path_length"), "n_est": t.get("n_est"),
+        "n_matched": t.get("n_matched"), "coverage": t.get("coverage"),
+        "rpe_trans_rmse": t.get("rpe_trans_rmse"),
+        "rpe_rot_rmse_deg": t.get("rpe_rot_rmse_deg"), "dynamicity_auc": d.get("auc"),
+        "median_weight_moving": w.get("median_weight_moving"),
+        "median_weight_static": w.get("median_weight_static"),
+        "median_dynamicity_moving": w.get("median_dynamicity_moving"),
+        "median_dynamicity_static": w.get("median_dynamicity_static"),
+        "weight_auc": w.get("weight_auc"), "reason": r["reason"],
+    }
+    out = []
+    for c in RUNS_CSV_COLUMNS:
+        v = values[c]
+        if v is None or (isinstance(v, float) and not math.isfinite(v)):
+            out.append("")
+        elif isinstance(v, float):
+            out.append(f"{v:.6g}")
+        else:
+            out.append(str(v))
+    return out
+
+
+def _json_clean(obj):
+    """Replace NaN/inf by None so that results.json is strict JSON."""
+    if isinstance(obj, float):
+        return obj if math.isfinite(obj) else None
+    if isinstance(obj, dict):
+        return {k: _json_clean(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_json_clean(v) for v in obj]
+    return obj
+
+
+def write_outputs(out_dir, records, tables, args):
+    md = "\n".join(t.to_markdown() for t in tables.values())
+    notes = [f'- {r["row"]}, {column_title((r["sequence"], r["level"]))}: '
+             f'{r["status"]}: {r["reason"]}' for r in records if r["reason"]]
+    if notes:
+        md += "\nNotes:\n\n" + "\n".join(notes) + "\n"
+    with open(os.path.join(out_dir, "table.md"), "w", encoding="utf-8") as f:
+        f.write(md)
+    with open(os.path.join(out_dir, "table.csv"), "w", encoding="utf-8") as f:
+        f.write(tables["ate"].to_csv())
+    with open(os.path.join(out_dir, "runs.csv"), "w", encoding="utf-8", newline="") as f:
+        w = csv.writer(f, lineterminator="\n")
+        w.writerow(RUNS_CSV_COLUMNS)
+        w.writerows(runs_csv_row(r) for r in records)
+    results = {
+        "alignment": {"method": args.align, "description": ALIGNMENTS[args.align],
+                      "correct_scale": args.align == "sim3"},
+        "settings": {"sync": args.sync, "max_dt": args.max_dt, "min_poses": args.min_poses,
+                     "fail_ratio": args.fail_ratio, "rpe_delta_m": args.rpe_delta,
+                     "mask_tol_ms": args.mask_tol_ms, "gt": args.gt, "masks": args.masks},
+        "runs": records,
+        "tables": {k: t.grid() for k, t in tables.items()},
+    }
+    with open(os.path.join(out_dir, "results.json"), "w", encoding="utf-8") as f:
+        json.dump(_json_clean(results), f, indent=2, default=str)
+        f.write("\n")
+    return md
+
+
+def main(argv=None):
+    args = build_parser().parse_args(argv)
+    if args.gt and not os.path.isfile(args.gt):
+        error(f"{args.gt}: ground-truth file not found")
+        return 1
+    if args.masks and not os.path.isdir(args.masks):
+        error(f"{args.masks}: mask folder not found")
+        return 1
+    gt_cache = GroundTruthCache()
+    if args.gt:
+        try:
+            gt_cache.get(args.gt)
+        except InputError as e:
+            error(str(e))
+            return 1
+    try:
+        os.makedirs(args.out, exist_ok=True)
+    except OSError as e:
+        error(f"{args.out}: cannot create output folder: {e.strerror}")
+        return 1
+
+    records, results = [], []
+    for path in expand_run_args(args.runs):
+        try:
+            rec, res = evaluate_run(path, args, gt_cache)
+        except Exception as e:  # keep going over the other runs
+            error(f"{path}: evaluation failed: {type(e).__name__}: {e}")
+            rec = {"path": path, "mode": os.path.basename(path), "row": os.path.basename(path),
+                   "sequence": "-", "level": "-", "layout": "", "seed": None,
+                   "summary": {}, "ground_truth": None, "status": "n/a",
+                   "reason": f"evaluation failed: {e}", "trajectory": None, "masks": None}
+            res = None
+        records.append(rec)
+        results.append(res)
+
+    disambiguate_rows(records)
+    tables = build_tables(records, args.align)
+    if not args.no_plots:
+        try:
+            make_plots(args.out, records, results, args.align)
+        except Exception as e:  # plots are a bonus: never lose the numbers
+            error(f"plotting failed: {type(e).__name__}: {e}")
+    md = write_outputs(args.out, records, tables, args)
+    sys.stdout.write(md)
+    sys.stdout.flush()
+
+    n_ok = sum(r["status"] == "ok" for r in records)
+    n_fail = sum(r["status"] == "fail" for r in records)
+    n_na = len(records) - n_ok - n_fail
+    print(f"{PROG}: {len(records)} run(s): {n_ok} ok, {n_fail} fail, {n_na} n/a; "
+          f"results in {args.out}", file=sys.stderr)
+    evaluated = any(r["trajectory"] and r["trajectory"].get("ate") for r in records)
+    if not evaluated:
+        error("nothing could be evaluated")
+        return 1
+    return 0
