@@ -5,7 +5,9 @@ if(E2VINS_event_frontend_SOURCES)
   target_link_libraries(e2vins_event_frontend PUBLIC e2vins_common)
 endif()
 
-# Nodes (ROS adapters) go below, one add_executable each, e.g.:
-# add_executable(event_frontend_node nodes/event_frontend_node.cpp)
-# target_include_directories(event_frontend_node SYSTEM PRIVATE ${E2VINS_ROS_INCLUDE_DIRS})
-# target_link_libraries(event_frontend_node e2vins_event_frontend ${E2VINS_ROS_LIBRARIES})
+# Nodes (ROS adapters) go below, one add_executable each.
+if(E2VINS_event_frontend_SOURCES)
+  add_executable(event_frontend_node nodes/event_frontend_node.cpp)
+  target_include_directories(event_frontend_node SYSTEM PRIVATE ${E2VINS_ROS_INCLUDE_DIRS})
+  target_link_libraries(event_frontend_node e2vins_event_frontend ${E2VINS_ROS_LIBRARIES})
+endif()

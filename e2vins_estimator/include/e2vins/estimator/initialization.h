@@ -32,7 +32,7 @@ struct InitOptions {
   double g_norm = 9.81;
   double max_reprojection_error = 3.0 / 460.0;  // normalized units, SfM outlier gate
   // Parallax left once the pair's rotation is removed; rejects pure rotation.
-  double min_translation_parallax = 8.0 / 460.0;
+  double min_translation_parallax = 4.0 / 460.0;
   int min_pnp_points = 10;             // landmarks needed to place a window frame
   double max_gravity_norm_error = 0.5; // m/s^2, free gravity estimate vs g_norm
   double max_gyro_bias = 0.5;          // rad/s per axis; larger means a bad alignment
@@ -55,7 +55,11 @@ struct InitResult {
 };
 
 // Returns false with a one-line *reason (not enough parallax, SfM failed,
-// alignment ill-conditioned, scale or gravity implausible).
+// alignment ill-conditioned, scale or gravity implausible). Whatever the
+// outcome, frames[1..]'s preintegrations may have been repropagated with the
+// estimated gyro bias (their linearization point then equals
+// result->gyro_bias on success). Features are used as given: drop dynamic
+// ones before calling.
 bool initializeMonocularVio(const std::vector<InitFrame>& frames, const Eigen::Matrix3d& R_bc,
                             const Eigen::Vector3d& t_bc, const InitOptions& options,
                             InitResult* result, std::string* reason);

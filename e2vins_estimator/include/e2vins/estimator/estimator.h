@@ -1,0 +1,154 @@
+// Sliding-window monocular visual-inertial estimator (DESIGN.md §3): a
+// window of window_size + 1 frames with IMU preintegrations between them,
+// visual initialization when the window is first full, then per frame a
+// Ceres solve over prior + IMU + weighted inverse-depth reprojection factors,
+// marginalization of the oldest frame (when the second newest is a keyframe)
+// or dropping of the second newest, failure detection with reset, and IMU
+// propagation of the latest state at IMU rate.
+//
+// Not thread-safe: one owner feeds it in timestamp order.
+#pragma once
+
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <ceres/loss_function.h>
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "e2vins/common/config.h"
+#include "e2vins/common/types.h"
+#include "e2vins/estimator/feature_manager.h"
+#include "e2vins/estimator/imu_preintegration.h"
+#include "e2vins/estimator/marginalization.h"
+
+namespace e2vins {
+
+// Per-feature dynamicity weight state (DESIGN.md §3). The reprojection
+// residuals of feature i enter the cost as weight_i^2 * rho(|r|^2). Entries
+// are created when a feature enters the window, erased when it leaves.
+struct FeatureWeightState {
+  double weight = 1.0;
+  double dynamicity = 0.0;  // smoothed event evidence d̄_i
+  int times_optimized = 0;  // n_i
+};
+
+struct EstimatorOptions {
+  bool deterministic = false;  // single-threaded Ceres
+  int num_threads = 2;         // used when not deterministic
+};
+
+struct EstimatorResult {
+  double t = 0.0;
+  bool initialized = false;
+  bool pose_valid = false;      // initialized and this frame solved
+  TimedPose pose;               // newest window frame (body in world)
+  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();
+  bool keyframe = false;        // the second newest frame stayed
+  double solve_ms = 0.0;        // Ceres time of this frame (all rounds)
+  int alternating_rounds = 0;
+  int features = 0;             // features in the optimization
+  std::string reset_reason;     // non-empty if the estimator reset on this frame
+  std::string init_message;     // why initialization failed this frame, if tried
+};
+
+// Called after each solve with per-feature visual cost S_i = Σ_j rho(|r_ij|^2)
+// (unweighted, states fixed); may change the weights; returns true to solve
+// again with them. The estimator stops after config.alternating_max_iter rounds.
+using WeightUpdateFn = std::function<bool(const std::map<int64_t, double>& residual_costs,
+                                          std::map<int64_t, FeatureWeightState>* weights)>;
+
+class Estimator {
+ public:
+  explicit Estimator(const Config& config, const EstimatorOptions& options = {});
+  ~Estimator();
+
+  // IMU samples in time order (older or non-finite samples are dropped and
+  // counted). Also propagates the latest state.
+  void addImu(const ImuSample& sample);
+  // A feature frame; the IMU up to frame.t + td should already be added.
+  EstimatorResult processFrame(const FeatureFrame& frame);
+
+  void setWeightUpdate(WeightUpdateFn fn) { weight_update_ = std::move(fn); }
+  std::map<int64_t, FeatureWeightState>& featureWeights() { return weights_; }
+  const std::map<int64_t, FeatureWeightState>& featureWeights() const { return weights_; }
+
+  bool initialized() const { return initialized_; }
+  // Latest IMU-propagated state (valid once initialized).
+  TimedPose latestPose() const;
+  Eigen::Vector3d latestVelocity() const { return latest_v_; }
+  Eigen::Vector3d latestAccBias() const { return latest_ba_; }
+  Eigen::Vector3d latestGyroBias() const { return latest_bg_; }
+  // Window frames 0..frame_count (body in world).
+  std::vector<TimedPose> windowPoses() const;
+  // Triangulated landmarks of the window in the world frame, by feature id.
+  std::map<int64_t, Eigen::Vector3d> landmarks() const;
+  Eigen::Vector3d gravity() const { return gravity_; }
+  Eigen::Matrix4d bodyTCam() const;
+  double td() const { return td_; }
+  uint64_t droppedImu() const { return dropped_imu_; }
+  // Resets to the uninitialized state (keeps the IMU buffer).
+  void reset();
+
+ private:
+  struct Slot;
+  int windowSize() const { return config_.window_size; }
+  bool buildPreintegration(double t, std::shared_ptr<ImuPreintegration>* pre);
+  ImuSample interpolateImu(double t) const;
+  bool tryInitialize(std::string* message);
+  void optimize(EstimatorResult* result);
+  void solveOnce(double* solve_ms, int* num_features);
+  void propagateLatest(const ImuSample& sample);
+  double focalLength() const;
+  std::map<int64_t, double> visualCosts();
+  bool detectFailure(std::string* reason) const;
+  void slideWindow(bool marginalize_oldest);
+  void shiftSlots(int from);
+  WindowPoses windowPosesForFeatures() const;
+  void updateLatestState();
+  void gaugeFix(const Eigen::Vector3d& p0, const Eigen::Quaterniond& q0);
+
+  Config config_;
+  EstimatorOptions options_;
+  ImuNoise noise_;
+  std::unique_ptr<ceres::LossFunction> robust_loss_;
+  WeightUpdateFn weight_update_;
+
+  // Window state: slots 0..frame_count_ are filled.
+  std::vector<Slot> slots_;
+  int frame_count_ = -1;
+  double extrinsic_[7];
+  double td_block_[1];
+  double td_ = 0.0;
+  Eigen::Vector3d gravity_;
+  bool initialized_ = false;
+  bool last_keyframe_ = true;
+  FeatureManager features_;
+  std::map<int64_t, FeatureWeightState> weights_;
+  std::shared_ptr<MarginalizationPrior> prior_;  // blocks remapped to current slots
+
+  // IMU handling.
+  std::deque<ImuSample> imu_;
+  ImuSample boundary_;      // interpolated sample at the newest frame time
+  bool have_boundary_ = false;
+  uint64_t dropped_imu_ = 0;
+  double last_imu_t_ = -1e300;
+
+  // Latest propagated state.
+  double latest_t_ = 0.0;
+  Eigen::Vector3d latest_p_, latest_v_, latest_ba_, latest_bg_;
+  Eigen::Quaterniond latest_q_;
+  ImuSample latest_imu_;
+  bool latest_valid_ = false;
+
+  // For failure detection: newest pose before the solve.
+  Eigen::Vector3d pre_solve_p_;
+  Eigen::Quaterniond pre_solve_q_;
+};
+
+}  // namespace e2vins

@@ -1,0 +1,120 @@
+// The whole E2-VINS chain in one process: admission checks, KLT tracker,
+// event front end and estimator, fed in timestamp order. The offline runner
+// drives it from a bag; the estimator node drives its back half (features
+// and dynamicity maps arriving from the other nodes). ROS-free.
+#pragma once
+
+#include <deque>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "e2vins/common/config.h"
+#include "e2vins/common/input_checks.h"
+#include "e2vins/common/types.h"
+#include "e2vins/estimator/pipeline_outputs.h"
+
+namespace e2vins {
+
+class Estimator;
+class EventFrontend;
+class FeatureTracker;
+class FeatureDynamicityTracker;
+
+struct PipelineOptions {
+  bool deterministic = false;
+  // false: back half only (the estimator node gets features and dynamicity
+  // maps from the tracker and event front-end nodes).
+  bool run_front_ends = true;
+  // A frame waits at most this long (data time) for the events that cover it.
+  double max_event_wait = 0.1;
+  // Without any events for this long after the first frame, run on without
+  // them (said once).
+  double events_absent_after = 2.0;
+};
+
+// What happened to one processed frame, for logs and publishers.
+struct FrameReport {
+  double t = 0.0;
+  bool initialized = false;
+  bool pose_valid = false;
+  TimedPose pose;
+  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();
+  size_t features = 0;
+  double weight_sum = 0.0;
+  int alternating_rounds = 0;
+  FrameTiming timing;
+  std::string reset_reason;  // non-empty when the estimator reset on this frame
+  std::vector<FeatureWeightRecord> weights;
+  cv::Mat dynamicity;        // CV_32F, empty without events
+  cv::Mat event_count;       // CV_32F, empty without events
+};
+
+struct PipelineStats {
+  uint64_t images = 0, frames_processed = 0, imu_samples = 0, event_packets = 0;
+  uint64_t resets = 0;
+  std::vector<std::string> reset_reasons;
+  bool initialized = false;
+  double first_frame_t = -1.0, init_t = -1.0;
+  DropCounters dropped;  // by kind; repaired/kept-but-noted kinds end in _kept
+  std::vector<double> solve_ms;
+};
+
+class Pipeline {
+ public:
+  // outputs may be null (no files). Throws std::invalid_argument on a config
+  // it cannot run (e.g. no camera model).
+  Pipeline(const Config& config, RunOutputs* outputs, const PipelineOptions& options = {});
+  ~Pipeline();
+
+  void addImu(const ImuSample& sample);
+  // gray: CV_8UC1 of the configured size. Frames wait until IMU (and events)
+  // cover them; the reports of frames processed by this call are returned.
+  std::vector<FrameReport> addImage(double t, const cv::Mat& gray);
+  void addEvents(const std::vector<Event>& events);
+  // Processes what is still waiting (end of the bag).
+  std::vector<FrameReport> finish();
+
+  // Back half only (estimator node): a frame of tracked features plus an
+  // optional dynamicity map (CV_32F, D in [0,1]) of the same time.
+  FrameReport processFeatures(FeatureFrame frame, const cv::Mat* dynamicity);
+
+  const PipelineStats& stats() const { return stats_; }
+  // Triangulated landmarks of the window, world frame (for the point cloud).
+  std::vector<Eigen::Vector3d> landmarks() const;
+  void countDrop(const std::string& kind) { ++stats_.dropped[kind]; }
+  const Config& config() const { return config_; }
+  bool eventsExpected() const;
+  // Log lines (warnings said once, resets) produced since the last call.
+  std::vector<std::string> takeLog();
+
+ private:
+  struct PendingImage {
+    double t;
+    cv::Mat gray;
+  };
+  std::vector<FrameReport> drain(bool flush);
+  FrameReport processImage(const PendingImage& image);
+  FrameReport runEstimator(FeatureFrame frame, FrameReport report);
+  void resetAll(const std::string& reason);
+  void log(const std::string& line) { log_.push_back(line); }
+
+  Config config_;
+  RunOutputs* outputs_;
+  PipelineOptions options_;
+  std::unique_ptr<FeatureTracker> tracker_;
+  std::unique_ptr<EventFrontend> events_;
+  std::unique_ptr<FeatureDynamicityTracker> feature_dynamicity_;  // back-half path
+  std::unique_ptr<Estimator> estimator_;
+  ImuAdmission imu_admission_;
+  FrameTimeAdmission image_admission_{"image"};
+  std::deque<PendingImage> pending_;
+  double last_imu_t_ = -1.0, last_event_t_ = -1.0;
+  bool events_given_up_ = false;
+  PipelineStats stats_;
+  std::vector<std::string> log_;
+};
+
+}  // namespace e2vins

@@ -1,0 +1,234 @@
+// ROS adapter around the back half of e2vins::Pipeline: IMU, tracked features
+// (~feature) and dynamicity maps (~dynamicity) in; odometry, path, tf, point
+// cloud and the feature-weights image out; files into output_path.
+#include <deque>
+#include <memory>
+#include <string>
+
+#include <cv_bridge/cv_bridge.h>
+#include <geometry_msgs/TransformStamped.h>
+#include <nav_msgs/Odometry.h>
+#include <nav_msgs/Path.h>
+#include <opencv2/imgproc.hpp>
+#include <ros/ros.h>
+#include <sensor_msgs/Image.h>
+#include <sensor_msgs/Imu.h>
+#include <sensor_msgs/PointCloud.h>
+#include <tf2_ros/transform_broadcaster.h>
+
+#include "../../feature_tracker/nodes/feature_msg.h"
+#include "e2vins/common/config.h"
+#include "e2vins/estimator/pipeline.h"
+#include "e2vins/feature_tracker/grayscale.h"
+#include "e2vins/estimator/weights_image.h"
+
+namespace e2vins {
+namespace {
+
+constexpr double kMapMatchTolerance = 1e-3;  // s, features vs dynamicity map stamps
+constexpr double kMaxMapWait = 0.1;          // s of IMU time to wait for a map
+constexpr double kWarnPeriod = 5.0;
+
+class EstimatorNode {
+ public:
+  EstimatorNode(ros::NodeHandle& nh, const Config& config, std::unique_ptr<RunOutputs> outputs)
+      : config_(config), outputs_(std::move(outputs)), pipeline_(config, outputs_.get(), backHalfOptions()) {
+    odometry_pub_ = nh.advertise<nav_msgs::Odometry>("odometry", 100);
+    path_pub_ = nh.advertise<nav_msgs::Path>("path", 10);
+    cloud_pub_ = nh.advertise<sensor_msgs::PointCloud>("point_cloud", 10);
+    weights_pub_ = nh.advertise<sensor_msgs::Image>("feature_weights", 10);
+    imu_sub_ = nh.subscribe(config.imu_topic, 2000, &EstimatorNode::onImu, this, ros::TransportHints().tcpNoDelay());
+    feature_sub_ = nh.subscribe("feature", 100, &EstimatorNode::onFeatures, this);
+    if (config.hasEvents() && config.dynamicity_mode == DynamicityMode::kEvents)
+      map_sub_ = nh.subscribe("dynamicity", 30, &EstimatorNode::onDynamicity, this);
+    image_sub_ = nh.subscribe(config.image0_topic, 10, &EstimatorNode::onImage, this);
+    path_.header.frame_id = "world";
+    ROS_INFO("e2vins_estimator: mode %s, imu %s, writing to %s", toString(config.dynamicity_mode),
+             config.imu_topic.c_str(), outputs_->dir().c_str());
+  }
+
+  ~EstimatorNode() { outputs_->flush(); }
+
+ private:
+  static PipelineOptions backHalfOptions() {
+    PipelineOptions options;
+    options.run_front_ends = false;
+    return options;
+  }
+
+  void onImu(const sensor_msgs::ImuConstPtr& msg) {
+    ImuSample sample;
+    sample.t = msg->header.stamp.toSec();
+    sample.acc = {msg->linear_acceleration.x, msg->linear_acceleration.y, msg->linear_acceleration.z};
+    sample.gyr = {msg->angular_velocity.x, msg->angular_velocity.y, msg->angular_velocity.z};
+    pipeline_.addImu(sample);
+    last_imu_t_ = std::max(last_imu_t_, sample.t);
+    processReady();
+  }
+
+  void onFeatures(const sensor_msgs::PointCloudConstPtr& msg) {
+    FeatureFrame frame;
+    std::string error;
+    if (!feature_msg::fromMsg(*msg, &frame, &error)) {
+      pipeline_.countDrop("features_malformed");
+      ROS_WARN_THROTTLE(kWarnPeriod, "e2vins_estimator: %s (dropped)", error.c_str());
+      return;
+    }
+    pending_.push_back(std::move(frame));
+    processReady();
+  }
+
+  void onDynamicity(const sensor_msgs::ImageConstPtr& msg) {
+    if (msg->encoding != "mono16" || static_cast<int>(msg->width) != config_.image_width ||
+        static_cast<int>(msg->height) != config_.image_height) {
+      pipeline_.countDrop("dynamicity_wrong_format");
+      ROS_WARN_THROTTLE(kWarnPeriod, "e2vins_estimator: dynamicity map %ux%u %s dropped (expected %dx%d mono16)",
+                        msg->width, msg->height, msg->encoding.c_str(), config_.image_width, config_.image_height);
+      return;
+    }
+    cv::Mat map;
+    cv_bridge::toCvShare(msg)->image.convertTo(map, CV_32F, 1.0 / 65535.0);
+    maps_.push_back({msg->header.stamp.toSec(), map});
+    while (maps_.size() > 30) maps_.pop_front();
+    processReady();
+  }
+
+  void onImage(const sensor_msgs::ImageConstPtr& msg) {
+    try {
+      images_.push_back({msg->header.stamp.toSec(), toGrayscale(msg->encoding, cv_bridge::toCvShare(msg)->image).clone()});
+    } catch (const std::exception&) {
+      return;  // the tracker node reports bad images; here it is only a backdrop
+    }
+    while (images_.size() > 10) images_.pop_front();
+  }
+
+  const cv::Mat* mapFor(double t) const {
+    for (const auto& m : maps_)
+      if (std::abs(m.t - t) < kMapMatchTolerance) return &m.map;
+    return nullptr;
+  }
+
+  void processReady() {
+    while (!pending_.empty()) {
+      const FeatureFrame& frame = pending_.front();
+      if (last_imu_t_ < frame.t) return;  // IMU must reach the frame first
+      const cv::Mat* map = map_sub_ ? mapFor(frame.t) : nullptr;
+      if (map_sub_ && !map && last_imu_t_ - frame.t < kMaxMapWait) return;
+      FrameReport report = pipeline_.processFeatures(frame, map);
+      pending_.pop_front();
+      for (const std::string& line : pipeline_.takeLog()) ROS_WARN("e2vins_estimator: %s", line.c_str());
+      publish(report);
+    }
+  }
+
+  void publish(const FrameReport& report) {
+    if (!report.pose_valid) return;
+    const ros::Time stamp(report.t);
+    nav_msgs::Odometry odometry;
+    odometry.header.stamp = stamp;
+    odometry.header.frame_id = "world";
+    odometry.child_frame_id = "body";
+    odometry.pose.pose.position.x = report.pose.p.x();
+    odometry.pose.pose.position.y = report.pose.p.y();
+    odometry.pose.pose.position.z = report.pose.p.z();
+    odometry.pose.pose.orientation.x = report.pose.q.x();
+    odometry.pose.pose.orientation.y = report.pose.q.y();
+    odometry.pose.pose.orientation.z = report.pose.q.z();
+    odometry.pose.pose.orientation.w = report.pose.q.w();
+    odometry.twist.twist.linear.x = report.velocity.x();
+    odometry.twist.twist.linear.y = report.velocity.y();
+    odometry.twist.twist.linear.z = report.velocity.z();
+    odometry_pub_.publish(odometry);
+
+    geometry_msgs::PoseStamped pose;
+    pose.header = odometry.header;
+    pose.pose = odometry.pose.pose;
+    path_.header.stamp = stamp;
+    path_.poses.push_back(pose);
+    path_pub_.publish(path_);
+
+    geometry_msgs::TransformStamped transform;
+    transform.header = odometry.header;
+    transform.child_frame_id = "body";
+    transform.transform.translation.x = report.pose.p.x();
+    transform.transform.translation.y = report.pose.p.y();
+    transform.transform.translation.z = report.pose.p.z();
+    transform.transform.rotation = odometry.pose.pose.orientation;
+    tf_broadcaster_.sendTransform(transform);
+
+    sensor_msgs::PointCloud cloud;
+    cloud.header = odometry.header;
+    for (const Eigen::Vector3d& point : pipeline_.landmarks()) {
+      geometry_msgs::Point32 p;
+      p.x = point.x();
+      p.y = point.y();
+      p.z = point.z();
+      cloud.points.push_back(p);
+    }
+    cloud_pub_.publish(cloud);
+
+    if (weights_pub_.getNumSubscribers() > 0) {
+      cv::Mat backdrop;
+      for (const auto& image : images_)
+        if (std::abs(image.t - report.t) < kMapMatchTolerance) backdrop = image.gray;
+      if (backdrop.empty()) backdrop = cv::Mat::zeros(config_.image_height, config_.image_width, CV_8UC1);
+      cv_bridge::CvImage out(odometry.header, "bgr8", drawFeatureWeights(backdrop, report.weights));
+      weights_pub_.publish(out.toImageMsg());
+    }
+    ROS_DEBUG("e2vins_estimator: t %.3f features %zu sum_w %.1f rounds %d solve %.1f ms", report.t,
+              report.features, report.weight_sum, report.alternating_rounds, report.timing.solve_ms);
+    if (++frames_ % 20 == 0) outputs_->flush();
+  }
+
+  struct TimedMap {
+    double t;
+    cv::Mat map;
+  };
+  Config config_;
+  std::unique_ptr<RunOutputs> outputs_;
+  Pipeline pipeline_;
+  ros::Publisher odometry_pub_, path_pub_, cloud_pub_, weights_pub_;
+  ros::Subscriber imu_sub_, feature_sub_, map_sub_, image_sub_;
+  tf2_ros::TransformBroadcaster tf_broadcaster_;
+  std::deque<FeatureFrame> pending_;
+  std::deque<TimedMap> maps_, images_;
+  nav_msgs::Path path_;
+  double last_imu_t_ = -1.0;
+  size_t frames_ = 0;
+};
+
+}  // namespace
+}  // namespace e2vins
+
+int main(int argc, char** argv) {
+  ros::init(argc, argv, "e2vins_estimator");
+  ros::NodeHandle nh("~");
+  std::string config_file;
+  if (!nh.getParam("config_file", config_file)) {
+    ROS_FATAL("e2vins_estimator: private parameter ~config_file is not set");
+    return 1;
+  }
+  e2vins::Config config;
+  try {
+    config = e2vins::loadConfig(config_file);
+  } catch (const e2vins::ConfigError& e) {
+    ROS_FATAL("%s", e.what());
+    return 1;
+  }
+  for (const std::string& warning : config.warnings) ROS_WARN("e2vins_estimator: %s", warning.c_str());
+  std::string mode;
+  if (nh.getParam("mode", mode) && !e2vins::parseDynamicityMode(mode, &config.dynamicity_mode)) {
+    ROS_FATAL("e2vins_estimator: ~mode: expected off, residual or events, got '%s'", mode.c_str());
+    return 1;
+  }
+  std::unique_ptr<e2vins::RunOutputs> outputs;
+  try {
+    outputs = std::make_unique<e2vins::RunOutputs>(config.output_path);
+  } catch (const std::exception& e) {
+    ROS_FATAL("e2vins_estimator: %s", e.what());
+    return 1;
+  }
+  e2vins::EstimatorNode node(nh, config, std::move(outputs));
+  ros::spin();
+  return 0;
+}

@@ -1,0 +1,318 @@
+// e2vins_offline: runs the whole chain on a bag without a roscore, as fast as
+// the CPU allows, and writes trajectory_tum.txt, timing.csv, weights.csv and
+// summary.json into --out.
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <iostream>
+#include <regex>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <cv_bridge/cv_bridge.h>
+#include <rosbag/bag.h>
+#include <rosbag/view.h>
+#include <ros/serialization.h>
+#include <sensor_msgs/Image.h>
+#include <sensor_msgs/Imu.h>
+
+#include "e2vins/common/config.h"
+#include "e2vins/estimator/pipeline.h"
+#include "e2vins/event_frontend/event_codec.h"
+#include "e2vins/event_frontend/event_text_reader.h"
+#include "e2vins/feature_tracker/grayscale.h"
+
+namespace {
+
+const char* const kUsage =
+    "usage: e2vins_offline --config C.yaml --bag B.bag --out DIR [options]\n"
+    "  --mode off|residual|events   override dynamicity_mode of the config\n"
+    "  --deterministic              single-threaded, bit-identical runs\n"
+    "  --start S                    skip the first S seconds of the bag\n"
+    "  --duration S                 process only S seconds\n"
+    "  --events-txt FILE            events from a 't x y p' text file instead of the bag\n"
+    "  --dump-dynamicity DIR        one 16-bit PNG of D per frame, <t ns>.png\n"
+    "  --quiet                      no progress output\n";
+
+struct Options {
+  std::string config, bag, out, mode, events_txt, dump_dynamicity;
+  bool deterministic = false, quiet = false;
+  double start = 0.0, duration = -1.0;
+};
+
+[[noreturn]] void usageError(const std::string& message) {
+  std::cerr << "e2vins_offline: " << message << "\n" << kUsage;
+  std::exit(2);
+}
+
+double parseSeconds(const std::string& flag, const std::string& text) {
+  char* end = nullptr;
+  const double value = std::strtod(text.c_str(), &end);
+  if (end == text.c_str() || *end != '\0' || !(value >= 0)) usageError(flag + " expects seconds >= 0, got '" + text + "'");
+  return value;
+}
+
+Options parseOptions(int argc, char** argv) {
+  Options o;
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= argc) usageError(arg + " needs a value");
+      return argv[++i];
+    };
+    if (arg == "--config") o.config = value();
+    else if (arg == "--bag") o.bag = value();
+    else if (arg == "--out") o.out = value();
+    else if (arg == "--mode") o.mode = value();
+    else if (arg == "--events-txt") o.events_txt = value();
+    else if (arg == "--dump-dynamicity") o.dump_dynamicity = value();
+    else if (arg == "--start") o.start = parseSeconds(arg, value());
+    else if (arg == "--duration") o.duration = parseSeconds(arg, value());
+    else if (arg == "--deterministic") o.deterministic = true;
+    else if (arg == "--quiet") o.quiet = true;
+    else if (arg == "--help" || arg == "-h") {
+      std::cout << kUsage;
+      std::exit(0);
+    } else usageError("unknown argument '" + arg + "'");
+  }
+  if (o.config.empty()) usageError("--config is required");
+  if (o.bag.empty()) usageError("--bag is required");
+  if (o.out.empty()) usageError("--out is required");
+  return o;
+}
+
+// meta.json of a simulator sequence (beside the bag) names layout, level, seed.
+void addSequenceMeta(const std::string& bag, e2vins::JsonObject* summary) {
+  const auto slash = bag.find_last_of('/');
+  const std::string dir = slash == std::string::npos ? "." : bag.substr(0, slash);
+  std::ifstream in(dir + "/meta.json");
+  std::string name = dir.substr(dir.find_last_of('/') + 1);
+  summary->set("sequence", name);
+  if (!in) return;
+  std::stringstream text;
+  text << in.rdbuf();
+  const std::string json = text.str();
+  for (const char* key : {"layout", "level"}) {
+    std::smatch match;
+    if (std::regex_search(json, match, std::regex(std::string("\"") + key + "\"\\s*:\\s*\"([^\"]*)\"")))
+      summary->set(key, match[1].str());
+  }
+  std::smatch match;
+  if (std::regex_search(json, match, std::regex("\"seed\"\\s*:\\s*([0-9]+)")))
+    summary->set("seed", static_cast<int64_t>(std::stoll(match[1].str())));
+}
+
+double median(std::vector<double> values) {
+  if (values.empty()) return 0.0;
+  std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
+  return values[values.size() / 2];
+}
+
+class Progress {
+ public:
+  Progress(bool quiet, double total) : quiet_(quiet), total_(total), start_(std::chrono::steady_clock::now()) {}
+  void update(double done, const e2vins::PipelineStats& stats, bool force = false) {
+    if (quiet_) return;
+    const auto now = std::chrono::steady_clock::now();
+    if (!force && now - last_ < std::chrono::seconds(2)) return;
+    last_ = now;
+    const double wall = std::chrono::duration<double>(now - start_).count();
+    std::fprintf(stderr, "[e2vins_offline] %7.1f / %.1f s (%3.0f%%)  frames %llu  %s  %.1fx real time\n", done,
+                 total_, total_ > 0 ? 100.0 * done / total_ : 0.0,
+                 static_cast<unsigned long long>(stats.frames_processed),
+                 stats.initialized ? "initialized" : "initializing", wall > 0 ? done / wall : 0.0);
+  }
+  double wallSeconds() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  }
+
+ private:
+  bool quiet_;
+  double total_;
+  std::chrono::steady_clock::time_point start_, last_{};
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const Options options = parseOptions(argc, argv);
+  e2vins::Config config;
+  try {
+    config = e2vins::loadConfig(options.config);
+    if (!options.mode.empty()) {
+      if (!e2vins::parseDynamicityMode(options.mode, &config.dynamicity_mode))
+        usageError("--mode expects off, residual or events, got '" + options.mode + "'");
+      e2vins::validateConfig(config);
+    }
+  } catch (const e2vins::ConfigError& e) {
+    std::cerr << "e2vins_offline: " << e.what() << "\n";
+    return 1;
+  }
+  // Events from a text file stand in for an event topic.
+  if (!options.events_txt.empty() && config.event_topic.empty()) config.event_topic = "file:" + options.events_txt;
+  for (const std::string& warning : config.warnings) std::cerr << "e2vins_offline: warning: " << warning << "\n";
+
+  rosbag::Bag bag;
+  try {
+    bag.open(options.bag, rosbag::bagmode::Read);
+  } catch (const std::exception& e) {
+    std::cerr << "e2vins_offline: " << options.bag << ": cannot open bag: " << e.what() << "\n";
+    return 1;
+  }
+
+  std::unique_ptr<e2vins::RunOutputs> outputs;
+  try {
+    outputs = std::make_unique<e2vins::RunOutputs>(options.out, options.dump_dynamicity);
+  } catch (const std::exception& e) {
+    std::cerr << "e2vins_offline: " << e.what() << "\n";
+    return 1;
+  }
+  e2vins::PipelineOptions pipeline_options;
+  pipeline_options.deterministic = options.deterministic;
+  e2vins::Pipeline pipeline(config, outputs.get(), pipeline_options);
+
+  // Events from a text file are merged in by time as the bag advances.
+  e2vins::EventTextReader text_events;
+  std::vector<e2vins::Event> text_batch;
+  size_t text_next = 0;
+  if (!options.events_txt.empty()) {
+    std::string error;
+    if (!text_events.open(options.events_txt, &error)) {
+      std::cerr << "e2vins_offline: " << error << "\n";
+      return 1;
+    }
+  }
+  const bool events_from_bag = options.events_txt.empty() && config.hasEvents();
+  auto feedTextEventsUntil = [&](double t) {
+    while (true) {
+      if (text_next >= text_batch.size()) {
+        text_batch.clear();
+        text_next = 0;
+        if (!text_events.readBatch(20000, &text_batch)) return;
+      }
+      std::vector<e2vins::Event> packet;
+      while (text_next < text_batch.size() && text_batch[text_next].t <= t) packet.push_back(text_batch[text_next++]);
+      if (!packet.empty()) pipeline.addEvents(packet);
+      if (text_next < text_batch.size()) return;
+    }
+  };
+
+  std::vector<std::string> topics = {config.imu_topic, config.image0_topic};
+  if (events_from_bag) topics.push_back(config.event_topic);
+  rosbag::View full(bag);
+  if (full.size() == 0) {
+    std::cerr << "e2vins_offline: " << options.bag << ": bag is empty\n";
+    return 1;
+  }
+  const ros::Time bag_begin = full.getBeginTime(), bag_end = full.getEndTime();
+  const ros::Time begin = bag_begin + ros::Duration(options.start);
+  const ros::Time end = options.duration >= 0 ? std::min(bag_end, begin + ros::Duration(options.duration)) : bag_end;
+  rosbag::View view(bag, rosbag::TopicQuery(topics), begin, end);
+  {
+    std::set<std::string> present;
+    for (const rosbag::ConnectionInfo* c : view.getConnections()) present.insert(c->topic);
+    for (const std::string& topic : topics)
+      if (!present.count(topic))
+        std::cerr << "e2vins_offline: warning: topic " << topic << " not in " << options.bag << "\n";
+  }
+
+  Progress progress(options.quiet, (end - begin).toSec());
+  std::string event_type_error;
+  std::vector<uint8_t> buffer;
+  e2vins::EventPacket packet;
+  size_t log_lines = 0;
+  for (const rosbag::MessageInstance& m : view) {
+    const std::string& topic = m.getTopic();
+    if (topic == config.imu_topic) {
+      const auto imu = m.instantiate<sensor_msgs::Imu>();
+      if (!imu) {
+        pipeline.countDrop("imu_wrong_type");
+        continue;
+      }
+      e2vins::ImuSample sample;
+      sample.t = imu->header.stamp.toSec();
+      sample.acc = {imu->linear_acceleration.x, imu->linear_acceleration.y, imu->linear_acceleration.z};
+      sample.gyr = {imu->angular_velocity.x, imu->angular_velocity.y, imu->angular_velocity.z};
+      pipeline.addImu(sample);
+    } else if (topic == config.image0_topic) {
+      const auto image = m.instantiate<sensor_msgs::Image>();
+      if (!image) {
+        pipeline.countDrop("image_wrong_type");
+        continue;
+      }
+      const double t = image->header.stamp.toSec();
+      if (!options.events_txt.empty()) feedTextEventsUntil(t);
+      cv::Mat gray;
+      try {
+        const cv_bridge::CvImageConstPtr cv_image = cv_bridge::toCvShare(image);
+        gray = e2vins::toGrayscale(image->encoding, cv_image->image);
+      } catch (const std::exception& e) {
+        pipeline.countDrop("image_bad_encoding");
+        if (log_lines++ < 20) std::cerr << "e2vins_offline: image dropped: " << e.what() << "\n";
+        continue;
+      }
+      pipeline.addImage(t, gray);
+    } else if (events_from_bag && topic == config.event_topic) {
+      e2vins::EventMessageKind kind;
+      if (!e2vins::recognizeEventArrayType(m.getDataType(), m.getMD5Sum(), &kind, &event_type_error)) {
+        pipeline.countDrop("events_wrong_type");
+        if (log_lines++ < 20) std::cerr << "e2vins_offline: " << event_type_error << "\n";
+        continue;
+      }
+      buffer.resize(m.size());
+      ros::serialization::OStream stream(buffer.data(), buffer.size());
+      m.write(stream);
+      std::string error;
+      if (!e2vins::decodeEventPacket(buffer.data(), buffer.size(), &packet, &error)) {
+        pipeline.countDrop("events_malformed_packet");
+        if (log_lines++ < 20) std::cerr << "e2vins_offline: event packet dropped: " << error << "\n";
+        continue;
+      }
+      pipeline.addEvents(packet.events);
+    }
+    for (const std::string& line : pipeline.takeLog())
+      if (log_lines++ < 200) std::cerr << "e2vins_offline: " << line << "\n";
+    progress.update((m.getTime() - begin).toSec(), pipeline.stats());
+  }
+  pipeline.finish();
+  for (const std::string& line : pipeline.takeLog()) std::cerr << "e2vins_offline: " << line << "\n";
+  const double wall = progress.wallSeconds();
+  const double data_seconds = (end - begin).toSec();
+  progress.update(data_seconds, pipeline.stats(), true);
+
+  const e2vins::PipelineStats& stats = pipeline.stats();
+  e2vins::JsonObject summary;
+  summary.set("config", config.source_file);
+  summary.set("bag", options.bag);
+  summary.set("mode", e2vins::toString(config.dynamicity_mode));
+  addSequenceMeta(options.bag, &summary);
+  summary.setBool("initialized", stats.initialized);
+  summary.set("time_to_initialize_s", stats.initialized ? stats.init_t - stats.first_frame_t : -1.0);
+  summary.set("images", static_cast<int64_t>(stats.images));
+  summary.set("frames", static_cast<int64_t>(stats.frames_processed));
+  summary.set("poses_written", static_cast<int64_t>(outputs->posesWritten()));
+  summary.set("imu_samples", static_cast<int64_t>(stats.imu_samples));
+  summary.set("event_packets", static_cast<int64_t>(stats.event_packets));
+  summary.set("resets", static_cast<int64_t>(stats.resets));
+  summary.setStrings("reset_reasons", stats.reset_reasons);
+  e2vins::JsonObject dropped;
+  for (const auto& kv : stats.dropped) dropped.set(kv.first, static_cast<int64_t>(kv.second));
+  summary.set("dropped", dropped);
+  summary.set("median_solve_ms", median(stats.solve_ms));
+  summary.set("data_duration_s", data_seconds);
+  summary.set("wall_time_s", wall);
+  summary.set("real_time_factor", wall > 0 ? data_seconds / wall : 0.0);
+  summary.setBool("deterministic", options.deterministic);
+  outputs->flush();
+  outputs->writeSummary(summary);
+  if (!options.quiet)
+    std::fprintf(stderr, "[e2vins_offline] done: %llu frames, %zu poses, %llu resets, %.1fx real time -> %s\n",
+                 static_cast<unsigned long long>(stats.frames_processed), outputs->posesWritten(),
+                 static_cast<unsigned long long>(stats.resets), wall > 0 ? data_seconds / wall : 0.0,
+                 options.out.c_str());
+  return 0;
+}

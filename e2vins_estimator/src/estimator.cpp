@@ -1,0 +1,665 @@
+#include "e2vins/estimator/estimator.h"
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+
+#include <ceres/ceres.h>
+
+#include "e2vins/estimator/imu_factor.h"
+#include "e2vins/estimator/initialization.h"
+#include "e2vins/estimator/pose_manifold.h"
+#include "e2vins/estimator/reprojection_factor.h"
+#include "e2vins/estimator/so3.h"
+#include "e2vins/estimator/weighted_loss.h"
+
+namespace e2vins {
+
+namespace {
+
+// Failure thresholds (DESIGN.md §3 "failure detection").
+constexpr double kMaxAccBias = 2.5;      // m/s^2
+constexpr double kMaxGyroBias = 1.0;     // rad/s
+constexpr double kMaxPositionJump = 5.0; // m between prediction and solve
+constexpr double kMaxRotationJump = 50.0 * M_PI / 180.0;
+constexpr int kMinTrackedFeatures = 5;
+// IMU factors over longer gaps are not trusted (bias walk dominates).
+constexpr double kMaxImuInterval = 10.0;
+// Pixel noise of the visual residuals.
+constexpr double kPixelSigma = 1.5;
+
+double yawOf(const Eigen::Matrix3d& R) { return std::atan2(R(1, 0), R(0, 0)); }
+
+ImuSample lerp(const ImuSample& a, const ImuSample& b, double t) {
+  ImuSample s;
+  s.t = t;
+  const double span = b.t - a.t;
+  const double u = span > 0 ? (t - a.t) / span : 0.0;
+  s.acc = (1 - u) * a.acc + u * b.acc;
+  s.gyr = (1 - u) * a.gyr + u * b.gyr;
+  return s;
+}
+
+// Keeps the cost functions and losses of one problem (or one
+// marginalization) alive; Ceres does not own them.
+struct FactorStore {
+  std::vector<std::unique_ptr<ceres::CostFunction>> costs;
+  std::vector<std::unique_ptr<ceres::LossFunction>> losses;
+  ceres::CostFunction* keep(ceres::CostFunction* c) {
+    costs.emplace_back(c);
+    return c;
+  }
+  ceres::LossFunction* keep(ceres::LossFunction* l) {
+    losses.emplace_back(l);
+    return l;
+  }
+};
+
+}  // namespace
+
+struct Estimator::Slot {
+  double t = 0.0;
+  double pose[7] = {0, 0, 0, 0, 0, 0, 1};
+  double speedbias[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
+  std::shared_ptr<ImuPreintegration> pre;  // from the previous slot to this one
+};
+
+Estimator::Estimator(const Config& config, const EstimatorOptions& options)
+    : config_(config),
+      options_(options),
+      robust_loss_(new ceres::HuberLoss(1.0)),
+      slots_(config.window_size + 1),
+      features_(config.keyframe_parallax /
+                (config.cameras.empty() || !config.cameras[0].model
+                     ? 460.0
+                     : config.cameras[0].model->focalLength())) {
+  noise_.acc_n = config.acc_n;
+  noise_.gyr_n = config.gyr_n;
+  noise_.acc_w = config.acc_w;
+  noise_.gyr_w = config.gyr_w;
+  td_ = config.td;
+  td_block_[0] = td_;
+  gravity_ = Eigen::Vector3d(0, 0, config.g_norm);
+  Eigen::Matrix4d T = config.cameras.empty() ? Eigen::Matrix4d::Identity() : config.cameras[0].body_T_cam;
+  writePose(T.block<3, 1>(0, 3), Eigen::Quaterniond(Eigen::Matrix3d(T.block<3, 3>(0, 0))), extrinsic_);
+  latest_p_.setZero();
+  latest_v_.setZero();
+  latest_ba_.setZero();
+  latest_bg_.setZero();
+  latest_q_.setIdentity();
+}
+
+Estimator::~Estimator() = default;
+
+double Estimator::focalLength() const {
+  return config_.cameras.empty() || !config_.cameras[0].model ? 460.0
+                                                              : config_.cameras[0].model->focalLength();
+}
+
+void Estimator::reset() {
+  for (Slot& s : slots_) s = Slot();
+  frame_count_ = -1;
+  initialized_ = false;
+  features_.clear();
+  weights_.clear();
+  prior_.reset();
+  gravity_ = Eigen::Vector3d(0, 0, config_.g_norm);
+  have_boundary_ = false;
+  latest_valid_ = false;
+}
+
+// ---------------------------------------------------------------- IMU input
+
+void Estimator::addImu(const ImuSample& s) {
+  if (!std::isfinite(s.t) || !s.acc.allFinite() || !s.gyr.allFinite() || s.t <= last_imu_t_) {
+    ++dropped_imu_;
+    return;
+  }
+  last_imu_t_ = s.t;
+  imu_.push_back(s);
+  propagateLatest(s);
+}
+
+// Midpoint step of the latest state (world frame).
+void Estimator::propagateLatest(const ImuSample& s) {
+  if (!latest_valid_ || s.t <= latest_imu_.t) return;
+  const double dt = s.t - latest_imu_.t;
+  const Eigen::Vector3d w = 0.5 * (latest_imu_.gyr + s.gyr) - latest_bg_;
+  const Eigen::Quaterniond q1 = (latest_q_ * so3::exp(w * dt)).normalized();
+  const Eigen::Vector3d a0 = latest_q_ * (latest_imu_.acc - latest_ba_) - gravity_;
+  const Eigen::Vector3d a1 = q1 * (s.acc - latest_ba_) - gravity_;
+  const Eigen::Vector3d a = 0.5 * (a0 + a1);
+  latest_p_ += latest_v_ * dt + 0.5 * a * dt * dt;
+  latest_v_ += a * dt;
+  latest_q_ = q1;
+  latest_t_ = s.t;
+  latest_imu_ = s;
+}
+
+ImuSample Estimator::interpolateImu(double t) const {
+  bool have_prev = have_boundary_;
+  ImuSample prev = boundary_;
+  for (const ImuSample& s : imu_) {
+    if (s.t <= t) {
+      prev = s;
+      have_prev = true;
+    } else {
+      if (!have_prev) {
+        ImuSample first = s;
+        first.t = t;
+        return first;
+      }
+      return lerp(prev, s, t);
+    }
+  }
+  prev.t = t;  // no sample after t: hold the last one
+  return prev;
+}
+
+bool Estimator::buildPreintegration(double t, std::shared_ptr<ImuPreintegration>* pre) {
+  const ImuSample end = interpolateImu(t);
+  const Slot& prev = slots_[frame_count_];
+  const Eigen::Map<const Eigen::Vector3d> ba(prev.speedbias + 3), bg(prev.speedbias + 6);
+  *pre = std::make_shared<ImuPreintegration>(boundary_, ba, bg, noise_);
+  int n = 0;
+  for (const ImuSample& s : imu_) {
+    if (s.t <= boundary_.t) continue;
+    if (s.t >= t) break;
+    (*pre)->push(s);
+    ++n;
+  }
+  (*pre)->push(end);
+  while (!imu_.empty() && imu_.front().t <= t) imu_.pop_front();
+  boundary_ = end;
+  return n > 0 || (*pre)->sumDt() > 0;
+}
+
+// -------------------------------------------------------------- frame input
+
+EstimatorResult Estimator::processFrame(const FeatureFrame& frame) {
+  EstimatorResult res;
+  res.t = frame.t;
+  res.initialized = initialized_;
+  const double t = frame.t + td_;
+  if (!std::isfinite(t) || (frame_count_ >= 0 && t <= slots_[frame_count_].t)) {
+    res.init_message = "frame time " + std::to_string(frame.t) + " is not after the previous frame; skipped";
+    return res;
+  }
+  const int slot = frame_count_ + 1;
+  Slot& s = slots_[slot];
+  s = Slot();
+  s.t = t;
+  if (slot == 0) {
+    boundary_ = interpolateImu(t);
+    have_boundary_ = true;
+    while (!imu_.empty() && imu_.front().t <= t) imu_.pop_front();
+  } else {
+    if (!buildPreintegration(t, &s.pre)) {
+      res.init_message = "no IMU between frames";
+    }
+    // Predict the new state from the previous one.
+    const Slot& p = slots_[slot - 1];
+    const Eigen::Map<const Eigen::Vector3d> vi(p.speedbias), ba(p.speedbias + 3), bg(p.speedbias + 6);
+    Eigen::Vector3d pj, vj;
+    Eigen::Quaterniond qj;
+    s.pre->predict(posePosition(p.pose), poseRotation(p.pose), vi, ba, bg, gravity_, &pj, &qj, &vj);
+    writePose(pj, qj, s.pose);
+    for (int i = 0; i < 3; ++i) {
+      s.speedbias[i] = vj[i];
+      s.speedbias[3 + i] = ba[i];
+      s.speedbias[6 + i] = bg[i];
+    }
+  }
+  frame_count_ = slot;
+  const bool keyframe = features_.addFrame(slot, frame, td_);
+  last_keyframe_ = keyframe;
+  res.keyframe = keyframe;
+  for (const auto& kv : features_.tracks()) {
+    auto it = weights_.emplace(kv.first, FeatureWeightState()).first;
+    if (kv.second.endFrame() == slot) it->second.dynamicity = kv.second.obs.back().dynamicity;
+  }
+
+  if (!initialized_) {
+    if (frame_count_ < windowSize()) return res;
+    std::string message;
+    if (!tryInitialize(&message)) {
+      res.init_message = message;
+      slideWindow(keyframe);
+      return res;
+    }
+    initialized_ = true;
+  }
+
+  // One solve (with optional weight rounds), failure check, then slide.
+  pre_solve_p_ = posePosition(slots_[frame_count_].pose);
+  pre_solve_q_ = poseRotation(slots_[frame_count_].pose);
+  features_.triangulate(windowPosesForFeatures());
+  optimize(&res);
+  std::string reason;
+  if (detectFailure(&reason)) {
+    reset();
+    res.initialized = false;
+    res.pose_valid = false;
+    res.reset_reason = reason;
+    return res;
+  }
+  features_.removeBadDepths();
+  res.initialized = true;
+  res.pose_valid = true;
+  res.pose.t = frame.t;
+  res.pose.p = posePosition(slots_[frame_count_].pose);
+  res.pose.q = poseRotation(slots_[frame_count_].pose);
+  res.velocity = Eigen::Map<const Eigen::Vector3d>(slots_[frame_count_].speedbias);
+  slideWindow(keyframe);
+  updateLatestState();
+  return res;
+}
+
+// --------------------------------------------------------- initialization
+
+bool Estimator::tryInitialize(std::string* message) {
+  std::vector<InitFrame> frames(frame_count_ + 1);
+  for (int k = 0; k <= frame_count_; ++k) {
+    frames[k].t = slots_[k].t;
+    frames[k].preintegration = slots_[k].pre;
+  }
+  for (const auto& kv : features_.tracks()) {
+    const FeatureTrack& f = kv.second;
+    for (size_t k = 0; k < f.obs.size(); ++k)
+      frames[f.start_frame + k].features[f.id] = f.obs[k].pt.head<2>();
+  }
+  const WindowPoses ex = windowPosesForFeatures();
+  InitOptions options;
+  const double focal = focalLength();
+  options.min_parallax = 30.0 / focal;
+  options.max_reprojection_error = 3.0 / focal;
+  options.g_norm = config_.g_norm;
+  InitResult result;
+  if (!initializeMonocularVio(frames, ex.R_bc, ex.t_bc, options, &result, message)) return false;
+  if (result.q_wb.size() != frames.size() || result.p_wb.size() != frames.size() ||
+      result.v_wb.size() != frames.size()) {
+    *message = "initialization returned a wrong number of states";
+    return false;
+  }
+  gravity_ = result.gravity;
+  if (std::getenv("E2VINS_DEBUG_INIT"))
+    std::fprintf(stderr, "DEBUG init: scale %.4f dist %.4f v0 %.4f g (%.3f %.3f %.3f)\n", result.scale,
+                 (result.p_wb.back() - result.p_wb.front()).norm(), result.v_wb.front().norm(),
+                 result.gravity.x(), result.gravity.y(), result.gravity.z());
+  for (int k = 0; k <= frame_count_; ++k) {
+    Slot& s = slots_[k];
+    writePose(result.p_wb[k], result.q_wb[k], s.pose);
+    for (int i = 0; i < 3; ++i) {
+      s.speedbias[i] = result.v_wb[k][i];
+      s.speedbias[3 + i] = 0.0;
+      s.speedbias[6 + i] = result.gyro_bias[i];
+    }
+    if (s.pre) s.pre->repropagate(Eigen::Vector3d::Zero(), result.gyro_bias);
+  }
+  // Depths from the SfM landmarks where available, triangulation otherwise.
+  const WindowPoses poses = windowPosesForFeatures();
+  for (auto& kv : features_.tracks()) {
+    FeatureTrack& f = kv.second;
+    f.inv_depth = -1.0;
+    auto lm = result.landmarks.find(f.id);
+    if (lm == result.landmarks.end()) continue;
+    const int i = f.start_frame;
+    const Eigen::Vector3d P_b = poses.q[i].conjugate() * (lm->second - poses.p[i]);
+    const Eigen::Vector3d P_c = poses.R_bc.transpose() * (P_b - poses.t_bc);
+    if (P_c.z() > 0.1) f.inv_depth = 1.0 / P_c.z();
+  }
+  features_.triangulate(poses);
+  return true;
+}
+
+// ------------------------------------------------------------ optimization
+
+void Estimator::optimize(EstimatorResult* result) {
+  const int max_rounds = std::max(1, config_.alternating_max_iter);
+  double solve_ms = 0.0;
+  int rounds = 0;
+  for (int round = 0; round < max_rounds; ++round) {
+    solveOnce(&solve_ms, &result->features);
+    ++rounds;
+    if (!weight_update_ || config_.dynamicity_mode == DynamicityMode::kOff) break;
+    if (!weight_update_(visualCosts(), &weights_)) break;
+  }
+  // n_i counts the frames in which feature i was optimized.
+  for (auto& kv : features_.tracks())
+    if (features_.usable(kv.second, windowSize()) && kv.second.inv_depth > 0)
+      ++weights_[kv.first].times_optimized;
+  result->solve_ms = solve_ms;
+  result->alternating_rounds = rounds;
+}
+
+void Estimator::solveOnce(double* solve_ms, int* num_features) {
+  ceres::Problem::Options po;
+  po.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem problem(po);
+  FactorStore store;
+  PoseManifold manifold;
+
+  for (int k = 0; k <= frame_count_; ++k) {
+    problem.AddParameterBlock(slots_[k].pose, 7, &manifold);
+    problem.AddParameterBlock(slots_[k].speedbias, 9);
+  }
+  problem.AddParameterBlock(extrinsic_, 7, &manifold);
+  if (config_.estimate_extrinsic == 0) problem.SetParameterBlockConstant(extrinsic_);
+  td_block_[0] = td_;
+  if (config_.estimate_td) problem.AddParameterBlock(td_block_, 1);
+
+  if (prior_) {
+    bool ok = true;
+    for (double* b : prior_->blocks) ok &= problem.HasParameterBlock(b);
+    if (ok) problem.AddResidualBlock(store.keep(new MarginalizationFactor(prior_)), nullptr, prior_->blocks);
+  }
+  for (int k = 1; k <= frame_count_; ++k) {
+    const auto& pre = slots_[k].pre;
+    if (!pre || pre->sumDt() <= 0 || pre->sumDt() > kMaxImuInterval) continue;
+    problem.AddResidualBlock(store.keep(new ImuFactor(pre, gravity_)), nullptr, slots_[k - 1].pose,
+                             slots_[k - 1].speedbias, slots_[k].pose, slots_[k].speedbias);
+  }
+  const double sqrt_info = focalLength() / kPixelSigma;
+  int n_features = 0;
+  for (auto& kv : features_.tracks()) {
+    FeatureTrack& f = kv.second;
+    if (!features_.usable(f, windowSize()) || f.inv_depth <= 0) continue;
+    ++n_features;
+    const double* weight = &weights_[f.id].weight;
+    ceres::LossFunction* loss = store.keep(new WeightedLoss(robust_loss_.get(), weight));
+    const int i = f.start_frame;
+    for (size_t k = 1; k < f.obs.size(); ++k) {
+      const int j = i + static_cast<int>(k);
+      if (config_.estimate_td) {
+        ReprojectionObservation o;
+        o.pt_i = f.obs[0].pt;
+        o.pt_j = f.obs[k].pt;
+        o.vel_i = f.obs[0].vel;
+        o.vel_j = f.obs[k].vel;
+        o.td_i = f.obs[0].td;
+        o.td_j = f.obs[k].td;
+        problem.AddResidualBlock(store.keep(new ReprojectionTdFactor(o, sqrt_info)), loss,
+                                 slots_[i].pose, slots_[j].pose, extrinsic_, &f.inv_depth, td_block_);
+      } else {
+        problem.AddResidualBlock(store.keep(new ReprojectionFactor(f.obs[0].pt, f.obs[k].pt, sqrt_info)),
+                                 loss, slots_[i].pose, slots_[j].pose, extrinsic_, &f.inv_depth);
+      }
+    }
+  }
+  *num_features = n_features;
+
+  const Eigen::Vector3d p0 = posePosition(slots_[0].pose);
+  const Eigen::Quaterniond q0 = poseRotation(slots_[0].pose);
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::DENSE_SCHUR;
+  so.trust_region_strategy_type = ceres::DOGLEG;
+  so.max_num_iterations = config_.max_num_iterations;
+  so.max_solver_time_in_seconds = config_.max_solver_time;
+  so.num_threads = options_.deterministic ? 1 : std::max(1, options_.num_threads);
+  so.minimizer_progress_to_stdout = false;
+  so.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, &problem, &summary);
+  *solve_ms += summary.total_time_in_seconds * 1000.0;
+  if (config_.estimate_td) td_ = td_block_[0];
+  gaugeFix(p0, q0);
+}
+
+// Undoes the drift of the unobservable directions (position, yaw) of slot 0.
+void Estimator::gaugeFix(const Eigen::Vector3d& p0, const Eigen::Quaterniond& q0) {
+  const Eigen::Matrix3d R_before = q0.toRotationMatrix();
+  const Eigen::Matrix3d R_after = poseRotation(slots_[0].pose).toRotationMatrix();
+  Eigen::Matrix3d R_fix;
+  // Near +-90 deg pitch the yaw is ill-defined: undo the whole rotation.
+  if (std::abs(R_before(2, 0)) > 0.99 || std::abs(R_after(2, 0)) > 0.99)
+    R_fix = R_before * R_after.transpose();
+  else
+    R_fix = Eigen::AngleAxisd(yawOf(R_before) - yawOf(R_after), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const Eigen::Vector3d p0_after = posePosition(slots_[0].pose);
+  const Eigen::Quaterniond q_fix(R_fix);
+  for (int k = 0; k <= frame_count_; ++k) {
+    Slot& s = slots_[k];
+    writePose(R_fix * (posePosition(s.pose) - p0_after) + p0, q_fix * poseRotation(s.pose), s.pose);
+    Eigen::Map<Eigen::Vector3d> v(s.speedbias);
+    v = R_fix * v;
+  }
+}
+
+std::map<int64_t, double> Estimator::visualCosts() {
+  std::map<int64_t, double> costs;
+  const double sqrt_info = focalLength() / kPixelSigma;
+  for (auto& kv : features_.tracks()) {
+    FeatureTrack& f = kv.second;
+    if (!features_.usable(f, windowSize()) || f.inv_depth <= 0) continue;
+    double sum = 0.0;
+    for (size_t k = 1; k < f.obs.size(); ++k) {
+      const int j = f.start_frame + static_cast<int>(k);
+      ReprojectionFactor factor(f.obs[0].pt, f.obs[k].pt, sqrt_info);
+      const double* params[] = {slots_[f.start_frame].pose, slots_[j].pose, extrinsic_, &f.inv_depth};
+      Eigen::Vector2d r;
+      if (!factor.Evaluate(params, r.data(), nullptr)) continue;
+      double rho[3];
+      robust_loss_->Evaluate(r.squaredNorm(), rho);
+      sum += rho[0];
+    }
+    costs[f.id] = sum;
+  }
+  return costs;
+}
+
+bool Estimator::detectFailure(std::string* reason) const {
+  const Slot& s = slots_[frame_count_];
+  const Eigen::Map<const Eigen::Vector3d> ba(s.speedbias + 3), bg(s.speedbias + 6);
+  char buf[160];
+  if (features_.lastTrackedCount() < kMinTrackedFeatures) {
+    std::snprintf(buf, sizeof(buf), "too few tracked features (%d < %d)", features_.lastTrackedCount(),
+                  kMinTrackedFeatures);
+  } else if (!ba.allFinite() || ba.norm() > kMaxAccBias) {
+    std::snprintf(buf, sizeof(buf), "accelerometer bias too large (%.2f m/s^2)", ba.norm());
+  } else if (!bg.allFinite() || bg.norm() > kMaxGyroBias) {
+    std::snprintf(buf, sizeof(buf), "gyroscope bias too large (%.2f rad/s)", bg.norm());
+  } else if (!(( posePosition(s.pose) - pre_solve_p_).norm() <= kMaxPositionJump)) {
+    std::snprintf(buf, sizeof(buf), "position jump of %.2f m in one solve",
+                  (posePosition(s.pose) - pre_solve_p_).norm());
+  } else if (so3::log(pre_solve_q_.conjugate() * poseRotation(s.pose)).norm() > kMaxRotationJump) {
+    std::snprintf(buf, sizeof(buf), "rotation jump of %.1f deg in one solve",
+                  so3::log(pre_solve_q_.conjugate() * poseRotation(s.pose)).norm() * 180.0 / M_PI);
+  } else {
+    return false;
+  }
+  *reason = buf;
+  return true;
+}
+
+// ------------------------------------------------------------ window slide
+
+WindowPoses Estimator::windowPosesForFeatures() const {
+  WindowPoses w;
+  for (int k = 0; k <= std::max(frame_count_, 0); ++k) {
+    w.p.push_back(posePosition(slots_[k].pose));
+    w.q.push_back(poseRotation(slots_[k].pose));
+  }
+  w.R_bc = poseRotation(extrinsic_).toRotationMatrix();
+  w.t_bc = posePosition(extrinsic_);
+  return w;
+}
+
+void Estimator::shiftSlots(int from) {
+  // Slots from+1..frame_count_ move one down; slot `from` is overwritten.
+  for (int k = from; k < frame_count_; ++k) slots_[k] = slots_[k + 1];
+  slots_[frame_count_] = Slot();
+  --frame_count_;
+}
+
+void Estimator::slideWindow(bool marginalize_oldest) {
+  if (frame_count_ < windowSize()) return;
+  const int N = frame_count_;
+  if (marginalize_oldest) {
+    if (initialized_) {
+      Marginalizer marg;
+      FactorStore store;
+      if (prior_) {
+        MarginalizationResidual r;
+        r.cost = store.keep(new MarginalizationFactor(prior_));
+        r.blocks = prior_->blocks;
+        for (size_t k = 0; k < r.blocks.size(); ++k)
+          if (r.blocks[k] == slots_[0].pose || r.blocks[k] == slots_[0].speedbias)
+            r.drop.push_back(static_cast<int>(k));
+        marg.addResidual(r);
+      }
+      const auto& pre = slots_[1].pre;
+      if (pre && pre->sumDt() > 0 && pre->sumDt() <= kMaxImuInterval) {
+        MarginalizationResidual r;
+        r.cost = store.keep(new ImuFactor(pre, gravity_));
+        r.blocks = {slots_[0].pose, slots_[0].speedbias, slots_[1].pose, slots_[1].speedbias};
+        r.drop = {0, 1};
+        marg.addResidual(r);
+      }
+      const double sqrt_info = focalLength() / kPixelSigma;
+      for (auto& kv : features_.tracks()) {
+        FeatureTrack& f = kv.second;
+        if (f.start_frame != 0 || !features_.usable(f, windowSize()) || f.inv_depth <= 0) continue;
+        const double* weight = &weights_[f.id].weight;
+        // Dynamic points are never baked into the prior (DESIGN.md §3).
+        if (*weight < config_.margin_weight_thresh) continue;
+        ceres::LossFunction* loss = store.keep(new WeightedLoss(robust_loss_.get(), weight));
+        for (size_t k = 1; k < f.obs.size(); ++k) {
+          MarginalizationResidual r;
+          r.loss = loss;
+          if (config_.estimate_td) {
+            ReprojectionObservation o;
+            o.pt_i = f.obs[0].pt;
+            o.pt_j = f.obs[k].pt;
+            o.vel_i = f.obs[0].vel;
+            o.vel_j = f.obs[k].vel;
+            o.td_i = f.obs[0].td;
+            o.td_j = f.obs[k].td;
+            r.cost = store.keep(new ReprojectionTdFactor(o, sqrt_info));
+            r.blocks = {slots_[0].pose, slots_[k].pose, extrinsic_, &f.inv_depth, td_block_};
+          } else {
+            r.cost = store.keep(new ReprojectionFactor(f.obs[0].pt, f.obs[k].pt, sqrt_info));
+            r.blocks = {slots_[0].pose, slots_[k].pose, extrinsic_, &f.inv_depth};
+          }
+          r.drop = {0, 3};
+          marg.addResidual(r);
+        }
+      }
+      std::shared_ptr<MarginalizationPrior> prior;
+      std::string error;
+      if (marg.marginalize(&prior, &error)) {
+        // Remap slot k -> k-1 (the data is about to move there).
+        for (double*& b : prior->blocks) {
+          for (int k = 1; k <= N; ++k) {
+            if (b == slots_[k].pose) { b = slots_[k - 1].pose; break; }
+            if (b == slots_[k].speedbias) { b = slots_[k - 1].speedbias; break; }
+          }
+        }
+        prior_ = prior;
+      } else {
+        prior_.reset();
+      }
+      features_.removeOldest(windowPosesForFeatures());
+    } else {
+      features_.removeOldestNoDepth();
+    }
+    shiftSlots(0);
+  } else {
+    // Drop slot N-1: its IMU data joins the newest interval.
+    if (initialized_ && prior_) {
+      bool touches = false;
+      for (double* b : prior_->blocks) touches |= (b == slots_[N - 1].pose || b == slots_[N - 1].speedbias);
+      if (touches) {
+        Marginalizer marg;
+        FactorStore store;
+        MarginalizationResidual r;
+        r.cost = store.keep(new MarginalizationFactor(prior_));
+        r.blocks = prior_->blocks;
+        for (size_t k = 0; k < r.blocks.size(); ++k)
+          if (r.blocks[k] == slots_[N - 1].pose || r.blocks[k] == slots_[N - 1].speedbias)
+            r.drop.push_back(static_cast<int>(k));
+        marg.addResidual(r);
+        std::shared_ptr<MarginalizationPrior> prior;
+        std::string error;
+        if (marg.marginalize(&prior, &error)) {
+          for (double*& b : prior->blocks) {
+            if (b == slots_[N].pose) b = slots_[N - 1].pose;
+            if (b == slots_[N].speedbias) b = slots_[N - 1].speedbias;
+          }
+          prior_ = prior;
+        } else {
+          prior_.reset();
+        }
+      }
+    }
+    Slot& dropped = slots_[N - 1];
+    const Slot& newest = slots_[N];
+    if (dropped.pre && newest.pre) {
+      const auto& samples = newest.pre->samples();
+      for (size_t k = 1; k < samples.size(); ++k) dropped.pre->push(samples[k]);
+    }
+    std::shared_ptr<ImuPreintegration> merged = dropped.pre ? dropped.pre : newest.pre;
+    features_.removeSecondNewest(N);
+    shiftSlots(N - 1);
+    slots_[N - 1].pre = merged;
+  }
+  // Forget the weights of features that left the window.
+  for (auto it = weights_.begin(); it != weights_.end();)
+    it = features_.tracks().count(it->first) ? std::next(it) : weights_.erase(it);
+}
+
+void Estimator::updateLatestState() {
+  const Slot& s = slots_[frame_count_];
+  latest_t_ = s.t;
+  latest_p_ = posePosition(s.pose);
+  latest_q_ = poseRotation(s.pose);
+  latest_v_ = Eigen::Map<const Eigen::Vector3d>(s.speedbias);
+  latest_ba_ = Eigen::Map<const Eigen::Vector3d>(s.speedbias + 3);
+  latest_bg_ = Eigen::Map<const Eigen::Vector3d>(s.speedbias + 6);
+  latest_imu_ = boundary_;
+  latest_valid_ = true;
+  // Replay the IMU that already arrived after the frame.
+  for (const ImuSample& m : imu_) propagateLatest(m);
+}
+
+// -------------------------------------------------------------- accessors
+
+TimedPose Estimator::latestPose() const {
+  TimedPose p;
+  p.t = latest_t_ - td_;
+  p.p = latest_p_;
+  p.q = latest_q_;
+  return p;
+}
+
+std::vector<TimedPose> Estimator::windowPoses() const {
+  std::vector<TimedPose> out;
+  for (int k = 0; k <= frame_count_; ++k) {
+    TimedPose p;
+    p.t = slots_[k].t - td_;
+    p.p = posePosition(slots_[k].pose);
+    p.q = poseRotation(slots_[k].pose);
+    out.push_back(p);
+  }
+  return out;
+}
+
+std::map<int64_t, Eigen::Vector3d> Estimator::landmarks() const {
+  std::map<int64_t, Eigen::Vector3d> out;
+  if (!initialized_ || frame_count_ < 0) return out;
+  const WindowPoses poses = windowPosesForFeatures();
+  for (const auto& kv : features_.tracks())
+    if (kv.second.inv_depth > 0 && kv.second.start_frame <= frame_count_)
+      out[kv.first] = FeatureManager::worldPoint(kv.second, poses);
+  return out;
+}
+
+Eigen::Matrix4d Estimator::bodyTCam() const {
+  Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
+  T.block<3, 3>(0, 0) = poseRotation(extrinsic_).toRotationMatrix();
+  T.block<3, 1>(0, 3) = posePosition(extrinsic_);
+  return T;
+}
+
+}  // namespace e2vins

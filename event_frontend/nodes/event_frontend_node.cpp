@@ -1,0 +1,204 @@
+// ROS adapter of the event front end: events (any EventArray flavour, via
+// ShapeShifter + our codec), IMU and image header stamps in; per frame the
+// compensated event count (mono8) and dynamicity D * 65535 (mono16) out,
+// stamped with the frame time. All the work is in e2vins_event_frontend.
+#include <cstdint>
+#include <cstring>
+#include <deque>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <ros/ros.h>
+#include <sensor_msgs/Image.h>
+#include <sensor_msgs/Imu.h>
+#include <topic_tools/shape_shifter.h>
+
+#include "e2vins/common/config.h"
+#include "e2vins/event_frontend/event_codec.h"
+#include "e2vins/event_frontend/event_frontend.h"
+
+namespace e2vins {
+namespace {
+
+std::vector<uint8_t> rawBytes(const topic_tools::ShapeShifter& msg) {
+  std::vector<uint8_t> bytes(msg.size());
+  ros::serialization::OStream stream(bytes.data(), static_cast<uint32_t>(bytes.size()));
+  msg.write(stream);
+  return bytes;
+}
+
+sensor_msgs::Image toImage(const cv::Mat& map, bool sixteen_bit, double scale, double t,
+                           const std::string& frame_id) {
+  sensor_msgs::Image img;
+  img.header.stamp = ros::Time(t);
+  img.header.frame_id = frame_id;
+  img.height = static_cast<uint32_t>(map.rows);
+  img.width = static_cast<uint32_t>(map.cols);
+  img.encoding = sixteen_bit ? "mono16" : "mono8";
+  img.is_bigendian = 0;
+  img.step = img.width * (sixteen_bit ? 2 : 1);
+  img.data.resize(static_cast<size_t>(img.step) * img.height);
+  const double top = sixteen_bit ? 65535.0 : 255.0;
+  for (int y = 0; y < map.rows; ++y) {
+    const float* row = map.ptr<float>(y);
+    for (int x = 0; x < map.cols; ++x) {
+      const double v = std::min(top, std::max(0.0, row[x] * scale + 0.5));
+      const size_t i = static_cast<size_t>(y) * img.step;
+      if (sixteen_bit) {
+        const uint16_t q = static_cast<uint16_t>(v);
+        img.data[i + 2 * x] = static_cast<uint8_t>(q & 0xff);  // little endian
+        img.data[i + 2 * x + 1] = static_cast<uint8_t>(q >> 8);
+      } else {
+        img.data[i + x] = static_cast<uint8_t>(v);
+      }
+    }
+  }
+  return img;
+}
+
+class EventFrontendNode {
+ public:
+  EventFrontendNode(ros::NodeHandle& nh, const Config& config)
+      : config_(config), frontend_(config) {
+    count_pub_ = nh.advertise<sensor_msgs::Image>("event_count", 5);
+    dyn_pub_ = nh.advertise<sensor_msgs::Image>("dynamicity", 5);
+    event_sub_ = nh.subscribe(config.event_topic, 100, &EventFrontendNode::onEvents, this);
+    imu_sub_ = nh.subscribe(config.imu_topic, 2000, &EventFrontendNode::onImu, this,
+                            ros::TransportHints().tcpNoDelay());
+    image_sub_ = nh.subscribe(config.image0_topic, 20, &EventFrontendNode::onImage, this);
+    ROS_INFO("event front end: events %s, imu %s, frames from %s, window %.3f s",
+             config.event_topic.c_str(), config.imu_topic.c_str(), config.image0_topic.c_str(),
+             config.event_window);
+  }
+
+ private:
+  void onEvents(const topic_tools::ShapeShifter::ConstPtr& msg) {
+    if (refused_) return;
+    if (!type_checked_) {
+      EventMessageKind kind;
+      std::string error;
+      if (!recognizeEventArrayType(msg->getDataType(), msg->getMD5Sum(), &kind, &error)) {
+        ROS_ERROR("%s: %s (ignoring this topic)", config_.event_topic.c_str(), error.c_str());
+        refused_ = true;
+        return;
+      }
+      type_checked_ = true;
+    }
+    const std::vector<uint8_t> bytes = rawBytes(*msg);
+    EventPacket packet;
+    std::string error;
+    if (!decodeEventPacket(bytes.data(), bytes.size(), &packet, &error)) {
+      if (bad_packets_++ == 0) ROS_ERROR("%s: %s", config_.event_topic.c_str(), error.c_str());
+      return;
+    }
+    if (!packet.frame_id.empty()) frame_id_ = packet.frame_id;
+    frontend_.addEvents(packet.events);
+    if (!events_seen_ && frontend_.buffer().hasEvents()) events_seen_ = true;
+    processReadyFrames();
+  }
+
+  void onImu(const sensor_msgs::Imu::ConstPtr& msg) {
+    ImuSample s;
+    s.t = msg->header.stamp.toSec();
+    s.acc << msg->linear_acceleration.x, msg->linear_acceleration.y, msg->linear_acceleration.z;
+    s.gyr << msg->angular_velocity.x, msg->angular_velocity.y, msg->angular_velocity.z;
+    frontend_.addImu(s);
+    processReadyFrames();
+  }
+
+  // Any message with a std_msgs/Header first (Image, CompressedImage): only
+  // its stamp is needed, read from the raw bytes (seq, sec, nsec).
+  void onImage(const topic_tools::ShapeShifter::ConstPtr& msg) {
+    const std::vector<uint8_t> bytes = rawBytes(*msg);
+    if (bytes.size() < 12) return;
+    uint32_t sec = 0, nsec = 0;
+    std::memcpy(&sec, bytes.data() + 4, 4);
+    std::memcpy(&nsec, bytes.data() + 8, 4);
+    const double t = ros::Time(sec, nsec).toSec();
+    if (!events_seen_) {
+      if (first_frame_wall_ == 0.0) first_frame_wall_ = ros::WallTime::now().toSec();
+      if (!warned_no_events_ && ros::WallTime::now().toSec() - first_frame_wall_ > 5.0) {
+        ROS_WARN("no events on %s yet: publishing nothing (the estimator runs without events)",
+                 config_.event_topic.c_str());
+        warned_no_events_ = true;
+      }
+      return;
+    }
+    pending_.push_back(t);
+    processReadyFrames();
+  }
+
+  // A frame is processed once the IMU and the events have reached its time,
+  // or when later frames queue up behind it (a stalled stream).
+  void processReadyFrames() {
+    while (!pending_.empty()) {
+      const double t = pending_.front();
+      const bool lagging = pending_.size() > 3;
+      const bool imu_ready = frontend_.gyro().newestTime() >= t;
+      const bool events_ready = frontend_.buffer().newestTime() >= t;
+      if (!lagging && !(imu_ready && events_ready)) return;
+      pending_.pop_front();
+      const EventFrontendResult r = frontend_.process(t);
+      if (!r.enough_events) continue;
+      publish(r);
+    }
+  }
+
+  void publish(const EventFrontendResult& r) {
+    // Count scaled so that a few times the mean count of pixels with events is white.
+    const cv::Scalar mean_count = cv::mean(r.count, r.count > 0.0f);
+    const double scale = 255.0 / std::max(1.0, 4.0 * mean_count[0]);
+    if (count_pub_.getNumSubscribers() > 0)
+      count_pub_.publish(toImage(r.count, false, scale, r.t, frame_id_));
+    dyn_pub_.publish(toImage(r.dynamicity, true, 65535.0, r.t, frame_id_));
+  }
+
+  const Config& config_;
+  EventFrontend frontend_;
+  ros::Publisher count_pub_, dyn_pub_;
+  ros::Subscriber event_sub_, imu_sub_, image_sub_;
+  std::deque<double> pending_;
+  std::string frame_id_ = "event_camera";
+  bool type_checked_ = false, refused_ = false, events_seen_ = false, warned_no_events_ = false;
+  double first_frame_wall_ = 0.0;
+  uint64_t bad_packets_ = 0;
+};
+
+}  // namespace
+}  // namespace e2vins
+
+int main(int argc, char** argv) {
+  ros::init(argc, argv, "event_frontend");
+  ros::NodeHandle nh, pnh("~");
+  std::string config_file;
+  if (!pnh.getParam("config_file", config_file) || config_file.empty()) {
+    ROS_FATAL("event_frontend: private parameter ~config_file is not set");
+    return 1;
+  }
+  e2vins::Config config;
+  try {
+    config = e2vins::loadConfig(config_file);
+  } catch (const e2vins::ConfigError& e) {
+    ROS_FATAL("%s", e.what());
+    return 1;
+  }
+  for (const std::string& key : config.unknown_keys)
+    ROS_WARN("%s: unknown key %s", config.source_file.c_str(), key.c_str());
+  for (const std::string& w : config.warnings) ROS_WARN("%s", w.c_str());
+  if (!config.hasEvents()) {
+    ROS_WARN("%s: event_topic is empty: the event front end publishes nothing",
+             config.source_file.c_str());
+    ros::spin();
+    return 0;
+  }
+  try {
+    ros::NodeHandle out("~");
+    e2vins::EventFrontendNode node(out, config);
+    ros::spin();
+  } catch (const std::exception& e) {
+    ROS_FATAL("event_frontend: %s", e.what());
+    return 1;
+  }
+  return 0;
+}

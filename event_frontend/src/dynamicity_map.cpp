@@ -1,0 +1,99 @@
+#include "e2vins/event_frontend/dynamicity_map.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include <opencv2/imgproc.hpp>
+
+#include "e2vins/event_frontend/event_buffer.h"
+
+namespace e2vins {
+
+double normalizedTimeVariance(const EventSpan& events, double t_begin, double window) {
+  if (events.size < 2 || !(window > 0.0)) return 1.0 / 12.0;
+  double sum = 0.0, sum2 = 0.0;
+  for (const Event& e : events) {
+    const double s = (e.t - t_begin) / window;
+    sum += s;
+    sum2 += s * s;
+  }
+  const double n = static_cast<double>(events.size);
+  const double mean = sum / n;
+  return std::max(1e-4, sum2 / n - mean * mean);
+}
+
+double computeDynamicity(const cv::Mat& count, const cv::Mat& time_sum,
+                         const DynamicityParams& params, cv::Mat* mean_time, cv::Mat* dynamicity,
+                         double time_variance) {
+  if (count.type() != CV_32F || time_sum.type() != CV_32F || count.size() != time_sum.size())
+    throw std::invalid_argument("computeDynamicity: count and time_sum must be CV_32F, same size");
+  const int w = count.cols, h = count.rows;
+  mean_time->create(h, w, CV_32F);
+  dynamicity->create(h, w, CV_32F);
+
+  // Reference m: mean time of the events at well-supported pixels (sharp
+  // static structure carries most events).
+  double valid_count = 0.0, valid_time = 0.0;
+  for (int y = 0; y < h; ++y) {
+    const float* c = count.ptr<float>(y);
+    const float* s = time_sum.ptr<float>(y);
+    float* t = mean_time->ptr<float>(y);
+    for (int x = 0; x < w; ++x) {
+      t[x] = c[x] > 1e-6f ? s[x] / c[x] : 0.0f;
+      if (c[x] >= params.min_count) {
+        valid_count += c[x];
+        valid_time += s[x];
+      }
+    }
+  }
+  const double reference = valid_count > 0.0 ? valid_time / valid_count : 0.5;
+
+  // Per-pixel chi-square C (T - m)^2 / var_t and occupancy min(C, 1).
+  const float m = static_cast<float>(reference);
+  const float inv_var = static_cast<float>(1.0 / std::max(1e-4, time_variance));
+  cv::Mat chi2(h, w, CV_32F), occupancy(h, w, CV_32F);
+  for (int y = 0; y < h; ++y) {
+    const float* c = count.ptr<float>(y);
+    const float* t = mean_time->ptr<float>(y);
+    float* q = chi2.ptr<float>(y);
+    float* o = occupancy.ptr<float>(y);
+    for (int x = 0; x < w; ++x) {
+      const float d = t[x] - m;
+      q[x] = c[x] * d * d * inv_var;
+      o[x] = std::min(c[x], 1.0f);
+    }
+  }
+  const int k = 2 * std::max(0, params.smooth_radius) + 1;
+  cv::Mat chi2_sum, occupancy_sum, count_sum;
+  const cv::Size box(k, k);
+  cv::boxFilter(chi2, chi2_sum, CV_32F, box, cv::Point(-1, -1), false, cv::BORDER_CONSTANT);
+  cv::boxFilter(occupancy, occupancy_sum, CV_32F, box, cv::Point(-1, -1), false,
+                cv::BORDER_CONSTANT);
+  cv::boxFilter(count, count_sum, CV_32F, box, cv::Point(-1, -1), false, cv::BORDER_CONSTANT);
+
+  const float gain = static_cast<float>(params.gain);
+  const float offset = static_cast<float>(params.offset);
+  const float prior = static_cast<float>(std::max(0.0, params.prior_pixels));
+  const float support = static_cast<float>(params.min_support);
+  const float floor = 1.0f / (1.0f + std::exp(gain * offset));  // sigmoid at R = 0
+  const float scale = 1.0f / (1.0f - floor);
+  for (int y = 0; y < h; ++y) {
+    const float* q = chi2_sum.ptr<float>(y);
+    const float* o = occupancy_sum.ptr<float>(y);
+    const float* n = count_sum.ptr<float>(y);
+    float* d = dynamicity->ptr<float>(y);
+    for (int x = 0; x < w; ++x) {
+      if (n[x] < support || o[x] <= 0.0f) {
+        d[x] = 0.0f;
+        continue;
+      }
+      const float r = q[x] / (o[x] + prior);
+      const float s = 1.0f / (1.0f + std::exp(-gain * (r - offset)));
+      d[x] = std::clamp((s - floor) * scale, 0.0f, 1.0f);
+    }
+  }
+  return reference;
+}
+
+}  // namespace e2vins

@@ -1,0 +1,102 @@
+// KLT feature tracker for one camera (DESIGN.md §3 "Feature tracking").
+// ROS-free: takes a grayscale cv::Mat, returns an e2vins::FeatureFrame.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <stdexcept>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "e2vins/common/config.h"
+#include "e2vins/common/types.h"
+#include "e2vins/feature_tracker/publish_gate.h"
+
+namespace e2vins {
+
+// Bad input to FeatureTracker::track (wrong size or type, time going
+// backwards). what() is one line; the caller decides to drop the frame.
+class TrackerInputError : public std::invalid_argument {
+ public:
+  using std::invalid_argument::invalid_argument;
+};
+
+class FeatureTracker {
+ public:
+  // Reads max_cnt, min_dist, F_threshold, flow_back, freq, show_track,
+  // dyn_mask_thresh, image size and config.cameras[camera_index].model.
+  // Throws std::invalid_argument when the camera index or model is missing.
+  FeatureTracker(const Config& config, int camera_index);
+
+  // Tracks the previous features into `gray` (CV_8UC1, configured size) and
+  // drops lost and crowded ones. On frames due for publishing (see
+  // publishThisFrame) it also applies the F-matrix test and tops up with
+  // new corners, so new ids only ever appear in published frames.
+  // `dynamicity` (CV_32F, same size, values in [0, 1]) may be null; when
+  // given, no corner is seeded where D > dyn_mask_thresh and each feature
+  // carries D at its pixel (3x3 mean).
+  // Throws TrackerInputError on bad input; the tracker state is unchanged.
+  FeatureFrame track(double t, const cv::Mat& gray, const cv::Mat* dynamicity = nullptr);
+
+  // Whether the frame of the last track() call is due for publishing
+  // (about `freq` Hz; every frame when freq is 0).
+  bool publishThisFrame() const { return publish_last_; }
+
+  // BGR image of the last frame with its tracks, coloured by track length
+  // (red: new, green: long-lived). Empty unless show_track is set.
+  const cv::Mat& trackImage() const { return track_image_; }
+
+  // Forgets all tracks (e.g. after a gap in the stream). Ids keep counting.
+  void reset();
+
+  int cameraIndex() const { return camera_; }
+  int imageWidth() const { return width_; }
+  int imageHeight() const { return height_; }
+
+ private:
+  struct Track {
+    int64_t id;
+    int length;               // frames this feature has been tracked in
+    cv::Point2f pixel;
+    cv::Point2f prev_pixel;   // where it was in the previous frame
+    cv::Point2d normalized;       // undistorted (z = 1) of pixel
+    cv::Point2d prev_normalized;  // undistorted of prev_pixel
+    cv::Point2d published_normalized;  // undistorted at the last published frame
+  };
+
+  void validateInput(double t, const cv::Mat& gray, const cv::Mat* dynamicity) const;
+  std::vector<Track> followTracks(const std::vector<cv::Mat>& pyramid) const;
+  void rejectByFundamentalMatrix(std::vector<Track>* tracks) const;
+  void cullCrowded(std::vector<Track>* tracks) const;
+  void seedNewCorners(const cv::Mat& gray, const cv::Mat* dynamicity, std::vector<Track>* tracks);
+  // Undistorted normalized coordinates; false for a ray the normalized plane
+  // cannot hold (fisheye pixel at or beyond 90 degrees off the axis).
+  bool undistort(const cv::Point2f& pixel, cv::Point2d* normalized) const;
+  void drawTracks(const cv::Mat& gray);
+
+  const CameraModel& model() const { return *model_; }
+
+  // settings (copied from the config once)
+  int camera_;
+  int width_, height_;
+  int max_cnt_, min_dist_;
+  double f_threshold_;
+  bool flow_back_, show_track_;
+  double dyn_mask_thresh_;
+  std::shared_ptr<const CameraModel> model_;
+
+  // state
+  std::vector<cv::Mat> prev_pyramid_;
+  std::vector<cv::Mat> spare_pyramid_;  // buffers reused for the next frame's pyramid
+  cv::Mat seed_mask_;                   // reused: where new corners may go
+  std::vector<Track> tracks_;
+  double prev_t_ = 0.0;
+  bool has_prev_ = false;
+  int64_t next_id_ = 0;
+  PublishGate gate_;
+  bool publish_last_ = false;
+  cv::Mat track_image_;
+};
+
+}  // namespace e2vins

@@ -1,0 +1,188 @@
+#include <memory>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "analytic_motion.h"
+#include "e2vins/estimator/imu_factor.h"
+#include "e2vins/estimator/pose_manifold.h"
+#include "e2vins/estimator/reprojection_factor.h"
+#include "e2vins/estimator/so3.h"
+#include "numeric_jacobian.h"
+
+using namespace e2vins;
+using e2vins_test::AnalyticMotion;
+
+namespace {
+
+std::vector<double> poseBlock(const Eigen::Vector3d& p, const Eigen::Quaterniond& q) {
+  std::vector<double> x(7);
+  writePose(p, q, x.data());
+  return x;
+}
+
+Eigen::Quaterniond randomRotation(std::mt19937& rng, double scale) {
+  std::normal_distribution<double> n(0.0, scale);
+  return so3::exp(Eigen::Vector3d(n(rng), n(rng), n(rng)));
+}
+
+Eigen::Vector3d randomVector(std::mt19937& rng, double scale) {
+  std::normal_distribution<double> n(0.0, scale);
+  return Eigen::Vector3d(n(rng), n(rng), n(rng));
+}
+
+}  // namespace
+
+TEST(PoseManifold, PlusMinusAreConsistent) {
+  PoseManifold manifold;
+  std::mt19937 rng(3);
+  for (int trial = 0; trial < 50; ++trial) {
+    const auto x = poseBlock(randomVector(rng, 2.0), randomRotation(rng, 1.0));
+    Eigen::Matrix<double, 6, 1> d;
+    d.head<3>() = randomVector(rng, 1.0);
+    d.tail<3>() = randomVector(rng, 0.5);
+    double y[7], back[6], y2[7];
+    manifold.Plus(x.data(), d.data(), y);
+    manifold.Minus(y, x.data(), back);
+    EXPECT_LT((Eigen::Map<Eigen::Matrix<double, 6, 1>>(back) - d).norm(), 1e-12);
+    manifold.Plus(x.data(), back, y2);
+    for (int i = 0; i < 7; ++i) EXPECT_NEAR(y[i], y2[i], 1e-12);
+    EXPECT_NEAR(Eigen::Map<Eigen::Vector4d>(y + 3).norm(), 1.0, 1e-12);
+  }
+  // Zero increment is the identity; Minus of a point with itself is zero.
+  const auto x = poseBlock(Eigen::Vector3d(1, 2, 3), randomRotation(rng, 1.0));
+  double zero[6] = {0, 0, 0, 0, 0, 0}, y[7], d[6];
+  manifold.Plus(x.data(), zero, y);
+  for (int i = 0; i < 7; ++i) EXPECT_NEAR(y[i], x[i], 1e-15);
+  manifold.Minus(x.data(), x.data(), d);
+  for (double v : d) EXPECT_NEAR(v, 0.0, 1e-15);
+}
+
+TEST(ImuFactor, JacobiansMatchNumericDifferentiation) {
+  const AnalyticMotion motion;
+  std::mt19937 rng(11);
+  PoseManifold pose_manifold;
+  const std::vector<const ceres::Manifold*> manifolds = {&pose_manifold, nullptr, &pose_manifold,
+                                                         nullptr};
+  for (int trial = 0; trial < 5; ++trial) {
+    const double t0 = 0.3 * trial, t1 = t0 + 0.1 + 0.05 * trial;
+    const Eigen::Vector3d ba_lin = randomVector(rng, 0.05), bg_lin = randomVector(rng, 0.005);
+    auto pre = std::make_shared<ImuPreintegration>(motion.imu(t0), ba_lin, bg_lin, ImuNoise());
+    for (int k = 1; k <= 40; ++k) pre->push(motion.imu(t0 + (t1 - t0) * k / 40));
+    ImuFactor factor(pre, motion.gravity());
+    // States near the truth, biases away from the linearization point.
+    const auto si = motion.at(t0), sj = motion.at(t1);
+    std::vector<std::vector<double>> blocks = {
+        poseBlock(si.p + randomVector(rng, 0.1), si.q * randomRotation(rng, 0.1)),
+        std::vector<double>(9), poseBlock(sj.p + randomVector(rng, 0.1), sj.q * randomRotation(rng, 0.1)),
+        std::vector<double>(9)};
+    for (int s : {1, 3}) {
+      const auto& st = s == 1 ? si : sj;
+      const Eigen::Vector3d v = st.v + randomVector(rng, 0.1);
+      const Eigen::Vector3d ba = ba_lin + randomVector(rng, 0.02);
+      const Eigen::Vector3d bg = bg_lin + randomVector(rng, 0.002);
+      for (int i = 0; i < 3; ++i) {
+        blocks[s][i] = v[i];
+        blocks[s][3 + i] = ba[i];
+        blocks[s][6 + i] = bg[i];
+      }
+    }
+    const auto ana = e2vins_test::analyticTangentJacobians(factor, blocks, manifolds);
+    const auto num = e2vins_test::numericTangentJacobians(factor, blocks, manifolds);
+    EXPECT_LT(e2vins_test::jacobianRelativeError(ana, num), 1e-6) << "trial " << trial;
+  }
+}
+
+TEST(ImuFactor, ResidualIsSmallAtTruth) {
+  const AnalyticMotion motion;
+  auto pre = std::make_shared<ImuPreintegration>(motion.imu(0.0), Eigen::Vector3d::Zero(),
+                                                 Eigen::Vector3d::Zero(), ImuNoise());
+  for (int k = 1; k <= 100; ++k) pre->push(motion.imu(k * 0.001));
+  ImuFactor factor(pre, motion.gravity());
+  const auto si = motion.at(0.0), sj = motion.at(0.1);
+  auto pi = poseBlock(si.p, si.q), pj = poseBlock(sj.p, sj.q);
+  std::vector<double> sbi(9, 0.0), sbj(9, 0.0);
+  for (int i = 0; i < 3; ++i) { sbi[i] = si.v[i]; sbj[i] = sj.v[i]; }
+  const double* params[] = {pi.data(), sbi.data(), pj.data(), sbj.data()};
+  Eigen::Matrix<double, 15, 1> r;
+  ASSERT_TRUE(factor.Evaluate(params, r.data(), nullptr));
+  // Whitened: well under one sigma of the (noise-free) measurement.
+  EXPECT_LT(r.norm(), 0.1);
+}
+
+class ReprojectionFactorTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    std::mt19937 rng(5);
+    const Eigen::Quaterniond q_bc(Eigen::Matrix3d((Eigen::Matrix3d() << 0, 0, 1, -1, 0, 0, 0, -1, 0).finished()));
+    ex_ = poseBlock(Eigen::Vector3d(0.05, -0.02, 0.01), q_bc * randomRotation(rng, 0.05));
+    const Eigen::Vector3d p_i(0, 0, 0), p_j(0.4, 0.2, -0.1);
+    const Eigen::Quaterniond q_i = randomRotation(rng, 0.3);
+    const Eigen::Quaterniond q_j = q_i * randomRotation(rng, 0.2);
+    pose_i_ = poseBlock(p_i, q_i);
+    pose_j_ = poseBlock(p_j, q_j);
+    // A landmark 5 m in front of camera i.
+    pt_i_ = Eigen::Vector3d(0.1, -0.05, 1.0);
+    inv_depth_ = {1.0 / 5.0};
+    // Observation: true projection plus a little noise, so r != 0.
+    const Eigen::Vector3d P_w = q_i * (poseRotation(ex_.data()) * (pt_i_ * 5.0) + posePosition(ex_.data())) + p_i;
+    const Eigen::Vector3d P_c =
+        poseRotation(ex_.data()).conjugate() * (q_j.conjugate() * (P_w - p_j) - posePosition(ex_.data()));
+    pt_j_ = P_c / P_c.z() + Eigen::Vector3d(0.003, -0.002, 0.0);
+  }
+  std::vector<double> pose_i_, pose_j_, ex_, inv_depth_;
+  Eigen::Vector3d pt_i_, pt_j_;
+  PoseManifold pose_manifold_;
+};
+
+TEST_F(ReprojectionFactorTest, JacobiansMatchNumericDifferentiation) {
+  double weight = 0.7;
+  ReprojectionFactor factor(pt_i_, pt_j_, 460.0 / 1.5, &weight);
+  const std::vector<std::vector<double>> blocks = {pose_i_, pose_j_, ex_, inv_depth_};
+  const std::vector<const ceres::Manifold*> manifolds = {&pose_manifold_, &pose_manifold_,
+                                                         &pose_manifold_, nullptr};
+  const auto ana = e2vins_test::analyticTangentJacobians(factor, blocks, manifolds);
+  const auto num = e2vins_test::numericTangentJacobians(factor, blocks, manifolds);
+  EXPECT_LT(e2vins_test::jacobianRelativeError(ana, num), 1e-6);
+}
+
+TEST_F(ReprojectionFactorTest, WeightIsReadAtEvaluationTime) {
+  double weight = 1.0;
+  ReprojectionFactor factor(pt_i_, pt_j_, 300.0, &weight);
+  const double* params[] = {pose_i_.data(), pose_j_.data(), ex_.data(), inv_depth_.data()};
+  Eigen::Vector2d r1, r2;
+  factor.Evaluate(params, r1.data(), nullptr);
+  weight = 0.25;
+  factor.Evaluate(params, r2.data(), nullptr);
+  EXPECT_GT(r1.norm(), 0.1);
+  EXPECT_LT((r2 - 0.25 * r1).norm(), 1e-12);
+  // Without noise the residual would vanish; with it, it is the scaled offset.
+  EXPECT_NEAR(r1.x(), -300.0 * 0.003, 1e-9);
+}
+
+TEST_F(ReprojectionFactorTest, TdVariantJacobiansMatchNumericDifferentiation) {
+  ReprojectionObservation obs;
+  obs.pt_i = pt_i_;
+  obs.pt_j = pt_j_;
+  obs.vel_i = Eigen::Vector2d(0.3, -0.2);
+  obs.vel_j = Eigen::Vector2d(-0.1, 0.4);
+  obs.td_i = 0.001;
+  obs.td_j = -0.002;
+  double weight = 0.9;
+  ReprojectionTdFactor factor(obs, 460.0 / 1.5, &weight);
+  const std::vector<std::vector<double>> blocks = {pose_i_, pose_j_, ex_, inv_depth_, {0.004}};
+  const std::vector<const ceres::Manifold*> manifolds = {&pose_manifold_, &pose_manifold_,
+                                                         &pose_manifold_, nullptr, nullptr};
+  const auto ana = e2vins_test::analyticTangentJacobians(factor, blocks, manifolds);
+  const auto num = e2vins_test::numericTangentJacobians(factor, blocks, manifolds);
+  EXPECT_LT(e2vins_test::jacobianRelativeError(ana, num), 1e-6);
+  EXPECT_GT(ana[4].norm(), 1.0);  // td really matters here
+}
+
+TEST_F(ReprojectionFactorTest, ZeroInverseDepthFailsInsteadOfInf) {
+  ReprojectionFactor factor(pt_i_, pt_j_, 300.0);
+  std::vector<double> zero = {0.0};
+  const double* params[] = {pose_i_.data(), pose_j_.data(), ex_.data(), zero.data()};
+  Eigen::Vector2d r;
+  EXPECT_FALSE(factor.Evaluate(params, r.data(), nullptr));
+}

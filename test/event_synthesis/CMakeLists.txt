@@ -1,0 +1,1 @@
+e2vins_add_gtest(test_event_synthesis SOURCES test_event_synthesis.cpp LIBS e2vins_event_frontend)

@@ -1,0 +1,2 @@
+e2vins_add_gtest(test_sim_kinematics SOURCES test_sim_kinematics.cpp LIBS e2vins_sim_core)
+e2vins_add_gtest(test_sim_sequence SOURCES test_sim_sequence.cpp LIBS e2vins_sim_core)

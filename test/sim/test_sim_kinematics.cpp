@@ -1,0 +1,189 @@
+// Trajectory derivatives, IMU synthesis and speed profiles: numerical checks.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+
+#include "e2vins/sim/imu_synth.h"
+#include "e2vins/sim/layout.h"
+#include "e2vins/sim/options.h"
+#include "e2vins/sim/scene.h"
+#include "e2vins/sim/trajectory.h"
+
+namespace e2vins {
+namespace sim {
+namespace {
+
+Eigen::Quaterniond expQ(const Eigen::Vector3d& w) {
+  const double a = w.norm();
+  if (a < 1e-12) return Eigen::Quaterniond::Identity();
+  return Eigen::Quaterniond(Eigen::AngleAxisd(a, w / a));
+}
+
+class KinematicsTest : public ::testing::TestWithParam<LayoutKind> {};
+
+TEST_P(KinematicsTest, AnalyticDerivativesMatchFiniteDifferences) {
+  const Layout layout = makeLayout(GetParam());
+  const Trajectory traj(MotionKind::kStreet, layout.body_nominal, 5);
+  const double h = 1e-5;
+  for (double t : {0.0, 1.3, 7.7, 22.1}) {
+    const BodyState s = traj.at(t), sp = traj.at(t + h), sm = traj.at(t - h);
+    EXPECT_LT(((sp.p - sm.p) / (2 * h) - s.v).norm(), 1e-6);
+    EXPECT_LT(((sp.v - sm.v) / (2 * h) - s.a).norm(), 1e-6);
+    // omega_b = log(q(t)^-1 q(t+h)) / h (body frame)
+    const Eigen::AngleAxisd d(s.q.conjugate() * sp.q);
+    const Eigen::AngleAxisd d0(sm.q.conjugate() * s.q);
+    const Eigen::Vector3d w = 0.5 * (d.angle() * d.axis() + d0.angle() * d0.axis()) / h;
+    EXPECT_LT((w - s.omega).norm(), 1e-5) << "t = " << t;
+  }
+}
+
+TEST_P(KinematicsTest, ExcitationIsEnoughForInitialization) {
+  const Layout layout = makeLayout(GetParam());
+  const Trajectory traj(MotionKind::kStreet, layout.body_nominal, 1);
+  Eigen::Vector3d max_acc = Eigen::Vector3d::Zero();
+  double max_rate = 0.0;
+  for (double t = 0.0; t < 5.0; t += 0.01) {
+    const BodyState s = traj.at(t);
+    max_acc = max_acc.cwiseMax(s.a.cwiseAbs());
+    max_rate = std::max(max_rate, s.omega.norm());
+    EXPECT_GT(s.v.x(), 3.0);  // always moving forward
+  }
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_GT(max_acc[k], 0.5);
+    EXPECT_LT(max_acc[k], 2.5);
+  }
+  EXPECT_GT(max_rate, 0.2);
+  EXPECT_LT(max_rate, 0.8);
+}
+
+TEST_P(KinematicsTest, NoiseFreeImuIntegratesToGroundTruthWithin2cm) {
+  const Layout layout = makeLayout(GetParam());
+  const Trajectory traj(MotionKind::kStreet, layout.body_nominal, 3);
+  ImuNoise noise;
+  ImuSynthesizer imu(noise, 3, /*noise_free=*/true);
+  const double dt = 1.0 / noise.rate, t0 = 2.0;
+  const int steps = static_cast<int>(std::lround(5.0 / dt));
+  const Eigen::Vector3d g(0, 0, -noise.g_norm);
+  BodyState start = traj.at(t0);
+  Eigen::Vector3d p = start.p, v = start.v;
+  Eigen::Quaterniond q = start.q;
+  ImuSample prev = imu.measure(start);
+  for (int k = 1; k <= steps; ++k) {
+    const ImuSample cur = imu.measure(traj.at(t0 + k * dt));
+    const Eigen::Quaterniond q_next = (q * expQ(0.5 * (prev.gyr + cur.gyr) * dt)).normalized();
+    const Eigen::Vector3d a = 0.5 * (q * prev.acc + q_next * cur.acc) + g;
+    p += v * dt + 0.5 * a * dt * dt;
+    v += a * dt;
+    q = q_next;
+    prev = cur;
+  }
+  const BodyState end = traj.at(t0 + steps * dt);
+  std::printf("%s: position error after 5 s of noise-free IMU: %.2e m\n", toString(GetParam()), (p - end.p).norm());
+  EXPECT_LT((p - end.p).norm(), 0.02);
+  EXPECT_LT((v - end.v).norm(), 0.01);
+  EXPECT_LT(Eigen::AngleAxisd(q.conjugate() * end.q).angle(), 1e-3);
+  EXPECT_GT((end.p - start.p).norm(), 15.0);  // it did travel
+}
+
+INSTANTIATE_TEST_SUITE_P(Layouts, KinematicsTest, ::testing::Values(LayoutKind::kEcmd, LayoutKind::kViode));
+
+TEST(ImuSynth, WhiteNoiseAndBiasWalkMatchTheFigures) {
+  const Trajectory traj(MotionKind::kRotation, Eigen::Matrix3d::Identity(), 1);
+  ImuNoise noise;
+  noise.acc_bias0_sigma = 0.0;
+  noise.gyr_bias0_sigma = 0.0;
+  noise.acc_w = 0.0;
+  noise.gyr_w = 0.0;
+  ImuSynthesizer imu(noise, 11, false);
+  const double dt = 1.0 / noise.rate;
+  double sa = 0, sg = 0;
+  const int n = 20000;
+  for (int k = 0; k < n; ++k) {
+    const BodyState s = traj.at(k * dt);
+    const ImuSample m = imu.measure(s);
+    sa += (m.acc - ImuSynthesizer::specificForce(s, noise.g_norm)).squaredNorm();
+    sg += (m.gyr - s.omega).squaredNorm();
+  }
+  EXPECT_NEAR(std::sqrt(sa / (3 * n)), noise.acc_n / std::sqrt(dt), 0.02 * noise.acc_n / std::sqrt(dt));
+  EXPECT_NEAR(std::sqrt(sg / (3 * n)), noise.gyr_n / std::sqrt(dt), 0.02 * noise.gyr_n / std::sqrt(dt));
+
+  ImuNoise walk;
+  walk.acc_bias0_sigma = walk.gyr_bias0_sigma = 0.0;
+  double spread = 0.0;
+  const int runs = 200, steps = 2000;  // 10 s each
+  for (int r = 0; r < runs; ++r) {
+    ImuSynthesizer w(walk, 100 + r, false);
+    for (int k = 0; k < steps; ++k) w.measure(traj.at(k * dt));
+    spread += w.gyrBias().squaredNorm();
+  }
+  const double expected = walk.gyr_w * std::sqrt(steps * dt);  // per axis after 10 s
+  EXPECT_NEAR(std::sqrt(spread / (3 * runs)), expected, 0.12 * expected);
+}
+
+TEST(ImuSynth, AtRestMeasuresGravityUp) {
+  BodyState s;  // identity attitude, no motion
+  EXPECT_LT((ImuSynthesizer::specificForce(s, 9.81) - Eigen::Vector3d(0, 0, 9.81)).norm(), 1e-12);
+}
+
+TEST(SpeedProfile, DistanceIsTheExactIntegralAndStopsAreStops) {
+  const SpeedProfile p({{2.0, 8.0}, {3.0, 0.0}, {5.0, 0.0}, {6.5, 8.0}});
+  double numeric = 0.0;
+  const double h = 1e-4;
+  for (int k = 0; k < 90000; ++k) numeric += h * p.speed((k + 0.5) * h);
+  EXPECT_NEAR(p.distance(9.0), numeric, 1e-6);
+  EXPECT_NEAR(p.distance(9.0), 16 + 4 + 0 + 6 + 20, 1e-9);
+  EXPECT_EQ(p.speed(4.0), 0.0);
+  EXPECT_NEAR(p.distance(4.0), p.distance(3.5), 1e-12);
+  EXPECT_NEAR(p.distance(-1.0), -8.0, 1e-12);
+}
+
+TEST(SimOptions, ParsesTheDocumentedCommandLine) {
+  const char* argv[] = {"e2vins_sim", "--layout", "viode", "--level", "mid", "--seed", "7", "--duration", "12.5",
+                        "--out", "/tmp/x", "--motion", "rotation", "--imu-noise-free", "--no-events",
+                        "--threads", "1"};
+  SimOptions o;
+  bool help = false;
+  std::string error;
+  ASSERT_TRUE(parseSimOptions(17, argv, &o, &help, &error)) << error;
+  EXPECT_EQ(o.layout, LayoutKind::kViode);
+  EXPECT_EQ(o.level, DynamicLevel::kMid);
+  EXPECT_EQ(o.seed, 7u);
+  EXPECT_DOUBLE_EQ(o.duration, 12.5);
+  EXPECT_EQ(o.out_dir, "/tmp/x");
+  EXPECT_EQ(o.motion, MotionKind::kRotation);
+  EXPECT_TRUE(o.imu_noise_free);
+  EXPECT_FALSE(o.events);
+  EXPECT_EQ(o.threads, 1);
+}
+
+TEST(SimOptions, RejectsBadArgumentsWithOneLineNamingThem) {
+  struct Case {
+    std::vector<const char*> args;
+    const char* names;
+  };
+  const std::vector<Case> cases = {
+      {{"--layout", "kitti", "--level", "low", "--seed", "1", "--duration", "5", "--out", "d"}, "--layout"},
+      {{"--layout", "ecmd", "--level", "extreme", "--seed", "1", "--duration", "5", "--out", "d"}, "--level"},
+      {{"--layout", "ecmd", "--level", "low", "--seed", "-3", "--duration", "5", "--out", "d"}, "--seed"},
+      {{"--layout", "ecmd", "--level", "low", "--seed", "1", "--duration", "abc", "--out", "d"}, "--duration"},
+      {{"--layout", "ecmd", "--level", "low", "--seed", "1", "--duration", "0", "--out", "d"}, "--duration"},
+      {{"--layout", "ecmd", "--level", "low", "--seed", "1", "--duration", "5"}, "--out"},
+      {{"--layout", "ecmd", "--level", "low", "--seed", "1", "--duration", "5", "--out", "d", "--bogus"}, "--bogus"},
+      {{"--layout", "ecmd", "--level", "low", "--seed", "1", "--duration", "5", "--out"}, "--out"},
+  };
+  for (const Case& c : cases) {
+    std::vector<const char*> argv = {"e2vins_sim"};
+    argv.insert(argv.end(), c.args.begin(), c.args.end());
+    SimOptions o;
+    bool help = false;
+    std::string error;
+    EXPECT_FALSE(parseSimOptions(static_cast<int>(argv.size()), argv.data(), &o, &help, &error)) << c.names;
+    EXPECT_NE(error.find(c.names), std::string::npos) << error;
+    EXPECT_EQ(error.find('\n'), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace sim
+}  // namespace e2vins

@@ -1,0 +1,58 @@
+// Ray-casting renderer: one precomputed ray per pixel (from the camera
+// model's lift()), intersected with the ground, the facades and the boxes
+// that can reach the pixel's 8x8 tile (boxes are culled per tile by their
+// projected bounds, which keeps the per-pixel work small).
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <opencv2/core.hpp>
+
+#include "e2vins/common/camera_model.h"
+#include "e2vins/sim/scene.h"
+#include "e2vins/sim/trajectory.h"
+
+namespace e2vins {
+namespace sim {
+
+struct RenderOutput {
+  cv::Mat intensity;  // CV_32FC1 in [0,1]
+  cv::Mat object;     // CV_16SC1: index of the agent seen first, -1 for the static world
+};
+
+class Renderer {
+ public:
+  Renderer(std::shared_ptr<const CameraModel> camera, const Eigen::Isometry3d& body_T_cam);
+
+  void render(const Scene& scene, const BodyState& body, RenderOutput* out, int threads) const;
+
+  // 255 where the first hit is an agent moving faster than kMovingSpeed at t.
+  static cv::Mat movingMask(const Scene& scene, const RenderOutput& rendered, double t);
+
+  const CameraModel& camera() const { return *camera_; }
+
+ private:
+  struct Tile {
+    int x0, y0, x1, y1;       // pixel range [x0,x1) x [y0,y1)
+    float nx0, ny0, nx1, ny1;  // bounds of its rays on the normalized plane
+    bool unbounded;            // some ray is not in front: never culled
+  };
+  struct FrameBox;  // per-render box in the world frame
+  void renderTiles(const Scene& scene, const BodyState& body, const std::vector<FrameBox>& boxes,
+                   const std::vector<int>& tile_start, const std::vector<int>& tile_boxes, int tile_begin,
+                   int tile_end, RenderOutput* out) const;
+
+  std::shared_ptr<const CameraModel> camera_;
+  Eigen::Isometry3d body_T_cam_;
+  int width_, height_;
+  std::vector<Eigen::Vector3f> rays_;  // unit rays in the camera frame
+  std::vector<float> pixel_angle_;     // angular size of each pixel (rad)
+  std::vector<Tile> tiles_;
+  int tiles_x_ = 0;
+};
+
+}  // namespace sim
+}  // namespace e2vins

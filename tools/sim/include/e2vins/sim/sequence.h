@@ -1,0 +1,70 @@
+// Drives one simulated sequence: trajectory, scene, IMU, frames, masks and
+// events, all from the same world, handed to a sink in time order. Times
+// given to the sink are sequence times (0 = start); the sink adds the clock.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "e2vins/common/camera_model.h"
+#include "e2vins/common/types.h"
+#include "e2vins/sim/imu_synth.h"
+#include "e2vins/sim/layout.h"
+#include "e2vins/sim/options.h"
+#include "e2vins/sim/renderer.h"
+#include "e2vins/sim/scene.h"
+#include "e2vins/sim/trajectory.h"
+
+namespace e2vins {
+namespace sim {
+
+class SequenceSink {
+ public:
+  virtual ~SequenceSink() = default;
+  // truth: exact state at sample.t; acc_bias/gyr_bias: the biases in effect.
+  virtual void onImu(const ImuSample& sample, const BodyState& truth, const Eigen::Vector3d& acc_bias,
+                     const Eigen::Vector3d& gyr_bias) = 0;
+  // image: bgr8 with noise; mask: 8-bit motion mask; rendered: noiseless render.
+  virtual void onFrame(double t, const cv::Mat& image, const cv::Mat& mask, const RenderOutput& rendered) = 0;
+  // One packet of events in (t_end - packet length, t_end], sorted by time.
+  virtual void onEvents(double t_end, const std::vector<Event>& events) = 0;
+};
+
+struct SequenceStats {
+  size_t frames = 0, imu_samples = 0, event_samples = 0, packets = 0;
+  size_t events = 0, on_events = 0;
+  double mean_mask_fraction = 0.0, max_mask_fraction = 0.0;
+  double path_length = 0.0;
+};
+
+class SequenceGenerator {
+ public:
+  explicit SequenceGenerator(const SimOptions& options);
+
+  // progress(t) is called about once per simulated second.
+  SequenceStats run(SequenceSink* sink, const std::function<void(double)>& progress = {});
+
+  const SimOptions& options() const { return options_; }
+  const Layout& layout() const { return layout_; }
+  const Trajectory& trajectory() const { return trajectory_; }
+  const Scene& scene() const { return scene_; }
+  std::shared_ptr<const PinholeCamera> camera() const { return camera_; }
+  int substeps() const { return substeps_; }  // event samples per frame interval
+  static constexpr double kPacketLength = 0.01;  // s
+  static constexpr double kImageNoise = 0.008;   // sigma of frame noise, intensity units
+
+ private:
+  SimOptions options_;
+  Layout layout_;
+  std::shared_ptr<const PinholeCamera> camera_;
+  Trajectory trajectory_;
+  Scene scene_;
+  Renderer renderer_;
+  int substeps_;
+};
+
+}  // namespace sim
+}  // namespace e2vins

@@ -1,0 +1,123 @@
+#include "e2vins/sim/options.h"
+
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <set>
+
+namespace e2vins {
+namespace sim {
+
+EventSynthesisConfig SimOptions::defaultSimEventConfig() {
+  EventSynthesisConfig c;
+  // Thresholds of 0.35 keep the event rate around or below 1 Mev/s at
+  // DAVIS346 size on the textured street.
+  c.threshold_pos = 0.35;
+  c.threshold_neg = 0.35;
+  c.threshold_sigma = 0.03;
+  c.refractory_period = 5e-4;
+  c.shot_noise_rate = 0.1;
+  c.leak_rate = 0.05;
+  c.log_eps = 1e-3;
+  c.seed = 1;
+  return c;
+}
+
+std::string simUsage() {
+  return "usage: e2vins_sim --layout {ecmd,viode} --level {none,low,mid,high} --seed N --duration SECONDS "
+         "--out DIR [--motion {street,rotation}] [--imu-noise-free] [--no-events] [--threads N] "
+         "[--event-rate HZ]";
+}
+
+namespace {
+
+bool parseNumber(const std::string& text, double* value) {
+  errno = 0;
+  char* end = nullptr;
+  *value = std::strtod(text.c_str(), &end);
+  return !text.empty() && end && *end == '\0' && errno == 0 && std::isfinite(*value);
+}
+
+bool parseUnsigned(const std::string& text, uint64_t* value) {
+  if (text.empty() || text.find_first_not_of("0123456789") != std::string::npos || text.size() > 19) {
+    return false;
+  }
+  *value = std::strtoull(text.c_str(), nullptr, 10);
+  return true;
+}
+
+}  // namespace
+
+bool parseSimOptions(int argc, const char* const* argv, SimOptions* o, bool* help, std::string* error) {
+  *help = false;
+  std::set<std::string> seen;
+  auto fail = [error](const std::string& what) {
+    *error = "e2vins_sim: " + what;
+    return false;
+  };
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--help" || arg == "-h") {
+      *help = true;
+      return true;
+    }
+    if (arg == "--imu-noise-free") {
+      o->imu_noise_free = true;
+      continue;
+    }
+    if (arg == "--no-events") {
+      o->events = false;
+      continue;
+    }
+    static const std::set<std::string> with_value = {"--layout", "--level",   "--seed",    "--duration",
+                                                     "--out",    "--motion",  "--threads", "--event-rate"};
+    if (!with_value.count(arg)) return fail("unknown argument '" + arg + "' (" + simUsage() + ")");
+    if (i + 1 >= argc) return fail(arg + " needs a value");
+    const std::string value = argv[++i];
+    seen.insert(arg);
+    if (arg == "--layout") {
+      if (!parseLayout(value, &o->layout)) return fail("--layout must be ecmd or viode, got '" + value + "'");
+    } else if (arg == "--level") {
+      if (!parseDynamicLevel(value, &o->level)) {
+        return fail("--level must be none, low, mid or high, got '" + value + "'");
+      }
+    } else if (arg == "--seed") {
+      if (!parseUnsigned(value, &o->seed)) return fail("--seed must be a non-negative integer, got '" + value + "'");
+    } else if (arg == "--duration") {
+      if (!parseNumber(value, &o->duration) || o->duration <= 0.0 || o->duration > 3600.0) {
+        return fail("--duration must be a number of seconds in (0, 3600], got '" + value + "'");
+      }
+    } else if (arg == "--out") {
+      o->out_dir = value;
+      if (value.empty()) return fail("--out must not be empty");
+    } else if (arg == "--motion") {
+      if (value == "street") {
+        o->motion = MotionKind::kStreet;
+      } else if (value == "rotation") {
+        o->motion = MotionKind::kRotation;
+      } else {
+        return fail("--motion must be street or rotation, got '" + value + "'");
+      }
+    } else if (arg == "--threads") {
+      double n = 0;
+      if (!parseNumber(value, &n) || n < 1 || n > 64 || n != std::floor(n)) {
+        return fail("--threads must be an integer in [1, 64], got '" + value + "'");
+      }
+      o->threads = static_cast<int>(n);
+    } else if (arg == "--event-rate") {
+      double hz = 0;
+      if (!parseNumber(value, &hz) || hz < 20.0 || hz > 5000.0) {
+        return fail("--event-rate must be a rate in [20, 5000] Hz, got '" + value + "'");
+      }
+      o->event_sample_rate = hz;
+    }
+  }
+  for (const char* required : {"--layout", "--level", "--seed", "--duration", "--out"}) {
+    if (!seen.count(required)) return fail(std::string("missing ") + required + " (" + simUsage() + ")");
+  }
+  o->events_config.seed = static_cast<unsigned>(o->seed * 2 + 1);
+  return true;
+}
+
+}  // namespace sim
+}  // namespace e2vins

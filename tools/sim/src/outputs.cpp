@@ -1,0 +1,237 @@
+#include "e2vins/sim/outputs.h"
+
+#include <cinttypes>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include <opencv2/imgcodecs.hpp>
+
+namespace e2vins {
+namespace sim {
+
+namespace fs = std::filesystem;
+
+int64_t stampNs(int64_t start_time, double t) {
+  return start_time * 1000000000LL + static_cast<int64_t>(std::llround(t * 1e9));
+}
+
+std::string formatStamp(int64_t ns) {
+  char buf[48];
+  std::snprintf(buf, sizeof(buf), "%" PRId64 ".%09" PRId64, static_cast<int64_t>(ns / 1000000000LL),
+                static_cast<int64_t>(ns % 1000000000LL));
+  return buf;
+}
+
+namespace {
+
+void makeDir(const fs::path& p) {
+  std::error_code ec;
+  fs::create_directories(p, ec);
+  if (ec || !fs::is_directory(p)) {
+    throw std::runtime_error(p.string() + ": cannot create directory" + (ec ? ": " + ec.message() : ""));
+  }
+}
+
+std::FILE* openFile(const fs::path& p) {
+  std::FILE* f = std::fopen(p.c_str(), "w");
+  if (!f) throw std::runtime_error(p.string() + ": cannot open for writing");
+  return f;
+}
+
+std::string num(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof(buf), "%.10g", v);
+  return buf;
+}
+
+std::string quoted(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    out += c;
+  }
+  return out + "\"";
+}
+
+template <typename Vec>
+std::string array(const Vec& v) {
+  std::string out = "[";
+  for (int i = 0; i < v.size(); ++i) out += (i ? ", " : "") + num(v[i]);
+  return out + "]";
+}
+
+std::string matrixRows(const Eigen::Matrix4d& m) {
+  std::string out;
+  for (int r = 0; r < 4; ++r) {
+    for (int c = 0; c < 4; ++c) out += num(m(r, c)) + (r == 3 && c == 3 ? "" : ", ");
+  }
+  return out;
+}
+
+}  // namespace
+
+OutputFiles::OutputFiles(const std::string& out_dir, int64_t start_time) : dir_(out_dir), start_time_(start_time) {
+  makeDir(dir_);
+  makeDir(fs::path(dir_) / "masks");
+  makeDir(fs::path(dir_) / "config");
+  groundtruth_ = openFile(fs::path(dir_) / "groundtruth.txt");
+  biases_ = openFile(fs::path(dir_) / "imu_biases.txt");
+  std::fprintf(groundtruth_, "# t tx ty tz qx qy qz qw (body/IMU frame in world, z up)\n");
+  std::fprintf(biases_, "# t acc_bias_x acc_bias_y acc_bias_z gyr_bias_x gyr_bias_y gyr_bias_z\n");
+}
+
+OutputFiles::~OutputFiles() {
+  if (groundtruth_) std::fclose(groundtruth_);
+  if (biases_) std::fclose(biases_);
+}
+
+void OutputFiles::close() {
+  const bool ok = (!groundtruth_ || std::fclose(groundtruth_) == 0) & (!biases_ || std::fclose(biases_) == 0);
+  groundtruth_ = biases_ = nullptr;
+  if (!ok) throw std::runtime_error(dir_ + ": writing groundtruth.txt / imu_biases.txt failed");
+}
+
+void OutputFiles::writeImu(const BodyState& s, const Eigen::Vector3d& ba, const Eigen::Vector3d& bg) {
+  const std::string t = formatStamp(stampNs(start_time_, s.t));
+  std::fprintf(groundtruth_, "%s %.9f %.9f %.9f %.9f %.9f %.9f %.9f\n", t.c_str(), s.p.x(), s.p.y(), s.p.z(),
+               s.q.x(), s.q.y(), s.q.z(), s.q.w());
+  std::fprintf(biases_, "%s %.9f %.9f %.9f %.9f %.9f %.9f\n", t.c_str(), ba.x(), ba.y(), ba.z(), bg.x(), bg.y(),
+               bg.z());
+}
+
+void OutputFiles::writeMask(double t, const cv::Mat& mask) {
+  const fs::path p = fs::path(dir_) / "masks" / (std::to_string(stampNs(start_time_, t)) + ".png");
+  if (!cv::imwrite(p.string(), mask)) throw std::runtime_error(p.string() + ": cannot write mask");
+}
+
+void writeConfigFiles(const std::string& out_dir, const SequenceGenerator& g) {
+  const fs::path dir = fs::path(out_dir) / "config";
+  const Layout& l = g.layout();
+  const SimOptions& o = g.options();
+  writeCameraModel(*g.camera(), l.camera_name, (dir / "cam0.yaml").string());
+  std::ofstream y(dir / "e2vins.yaml");
+  if (!y) throw std::runtime_error((dir / "e2vins.yaml").string() + ": cannot open for writing");
+  const std::string output = (fs::absolute(fs::path(out_dir)) / "output").lexically_normal().string() + "/";
+  const EventSynthesisConfig& e = o.events_config;
+  y << "%YAML:1.0\n"
+    << "# e2vins_sim " << toString(l.kind) << " / " << toString(o.level) << " / seed " << o.seed
+    << ": true intrinsics, extrinsic and IMU noise of this sequence.\n\n"
+    << "imu: 1\nnum_of_cam: 1\n\n"
+    << "imu_topic: " << quoted(l.imu_topic) << "\n"
+    << "image0_topic: " << quoted(l.image_topic) << "\n"
+    << "output_path: " << quoted(output) << "\n\n"
+    << "cam0_calib: \"cam0.yaml\"\n"
+    << "image_width: " << l.camera.width << "\nimage_height: " << l.camera.height << "\n\n"
+    << "estimate_extrinsic: 0\n"
+    << "body_T_cam0: !!opencv-matrix\n   rows: 4\n   cols: 4\n   dt: d\n   data: ["
+    << matrixRows(l.body_T_cam.matrix()) << "]\n\n"
+    << "multiple_thread: 1\n\n"
+    << "max_cnt: 150\n"
+    << "min_dist: " << (l.kind == LayoutKind::kEcmd ? 20 : 30) << "\n"
+    << "freq: 10\nF_threshold: 1.0\nshow_track: 0\nflow_back: 1\n\n"
+    << "max_solver_time: 0.04\nmax_num_iterations: 8\nkeyframe_parallax: 10.0\n\n"
+    << "acc_n: " << num(o.imu.acc_n) << "\ngyr_n: " << num(o.imu.gyr_n) << "\nacc_w: " << num(o.imu.acc_w)
+    << "\ngyr_w: " << num(o.imu.gyr_w) << "\ng_norm: " << num(o.imu.g_norm) << "\n\n"
+    << "estimate_td: 0\ntd: 0.0\n\n"
+    << "event_topic: " << quoted(o.events ? l.event_topic : "") << "\n"
+    << "event_window: 0.03\nevent_momentum: 0.7\ndyn_mask_thresh: 0.6\n"
+    << "dynamicity_mode: \"events\"\n"
+    << "lambda_static: 2.0\nlambda_event: 1.0\nlambda_momentum: 0.2\n"
+    << "alternating_max_iter: 3\nalternating_converge: 0.9\n"
+    << "margin_weight_thresh: 0.1\nmin_effective_features: 20\n\n"
+    << "# event synthesis used by the simulator (frames-to-events converter defaults)\n"
+    << "synth_threshold_pos: " << num(e.threshold_pos) << "\nsynth_threshold_neg: " << num(e.threshold_neg)
+    << "\nsynth_threshold_sigma: " << num(e.threshold_sigma)
+    << "\nsynth_refractory_period: " << num(e.refractory_period)
+    << "\nsynth_shot_noise_rate: " << num(e.shot_noise_rate) << "\nsynth_leak_rate: " << num(e.leak_rate)
+    << "\nsynth_seed: " << e.seed << "\n";
+  if (!y) throw std::runtime_error((dir / "e2vins.yaml").string() + ": write failed");
+}
+
+void writeMetaJson(const std::string& out_dir, const SequenceGenerator& g, const SequenceStats& st) {
+  const fs::path path = fs::path(out_dir) / "meta.json";
+  const Layout& l = g.layout();
+  const SimOptions& o = g.options();
+  const Scene& sc = g.scene();
+  const EventSynthesisConfig& e = o.events_config;
+  ImuSynthesizer imu0(o.imu, o.seed, o.imu_noise_free);  // same seed: the initial biases of the run
+  std::ostringstream j;
+  j << "{\n"
+    << "  \"generator\": \"e2vins_sim\",\n"
+    << "  \"layout\": " << quoted(toString(l.kind)) << ",\n"
+    << "  \"level\": " << quoted(toString(o.level)) << ",\n"
+    << "  \"seed\": " << o.seed << ",\n"
+    << "  \"duration\": " << num(o.duration) << ",\n"
+    << "  \"motion\": " << quoted(o.motion == MotionKind::kStreet ? "street" : "rotation") << ",\n"
+    << "  \"imu_noise_free\": " << (o.imu_noise_free ? "true" : "false") << ",\n"
+    << "  \"events_enabled\": " << (o.events ? "true" : "false") << ",\n"
+    << "  \"start_time\": " << o.start_time << ",\n"
+    << "  \"clock\": \"bag time = start_time + sequence time; groundtruth.txt and mask names use it\",\n"
+    << "  \"frame_rate\": " << num(l.frame_rate) << ",\n"
+    << "  \"imu_rate\": " << num(o.imu.rate) << ",\n"
+    << "  \"event_sample_rate\": " << num(l.frame_rate * g.substeps()) << ",\n"
+    << "  \"event_packet_length\": " << num(SequenceGenerator::kPacketLength) << ",\n"
+    << "  \"image_noise_sigma\": " << num(SequenceGenerator::kImageNoise) << ",\n"
+    << "  \"image_encoding\": \"bgr8\",\n"
+    << "  \"topics\": {\"image\": " << quoted(l.image_topic) << ", \"imu\": " << quoted(l.imu_topic)
+    << ", \"events\": " << quoted(o.events ? l.event_topic : "") << ", \"odometry\": " << quoted(l.odometry_topic)
+    << "},\n"
+    << "  \"event_message_type\": " << quoted(eventArrayDataType(l.event_kind)) << ",\n"
+    << "  \"frame_id\": " << quoted(l.frame_id) << ",\n"
+    << "  \"camera\": {\"model\": \"PINHOLE\", \"width\": " << l.camera.width << ", \"height\": " << l.camera.height
+    << ", \"fx\": " << num(l.camera.fx) << ", \"fy\": " << num(l.camera.fy) << ", \"cx\": " << num(l.camera.cx)
+    << ", \"cy\": " << num(l.camera.cy) << ", \"k1\": " << num(l.camera.k1) << ", \"k2\": " << num(l.camera.k2)
+    << ", \"p1\": " << num(l.camera.p1) << ", \"p2\": " << num(l.camera.p2) << "},\n"
+    << "  \"body_T_cam0\": [" << matrixRows(l.body_T_cam.matrix()) << "],\n"
+    << "  \"gravity\": [0, 0, " << num(-o.imu.g_norm) << "],\n"
+    << "  \"imu_noise\": {\"acc_n\": " << num(o.imu.acc_n) << ", \"gyr_n\": " << num(o.imu.gyr_n)
+    << ", \"acc_w\": " << num(o.imu.acc_w) << ", \"gyr_w\": " << num(o.imu.gyr_w)
+    << ", \"acc_bias0_sigma\": " << num(o.imu.acc_bias0_sigma) << ", \"gyr_bias0_sigma\": "
+    << num(o.imu.gyr_bias0_sigma)
+    << ", \"discrete\": \"white noise sigma = n / sqrt(dt), bias step sigma = w * sqrt(dt)\"},\n"
+    << "  \"imu_initial_bias\": {\"acc\": " << array(imu0.accBias()) << ", \"gyr\": " << array(imu0.gyrBias())
+    << "},\n"
+    << "  \"event_synthesis\": {\"threshold_pos\": " << num(e.threshold_pos) << ", \"threshold_neg\": "
+    << num(e.threshold_neg) << ", \"threshold_sigma\": " << num(e.threshold_sigma)
+    << ", \"refractory_period\": " << num(e.refractory_period) << ", \"shot_noise_rate\": "
+    << num(e.shot_noise_rate) << ", \"leak_rate\": " << num(e.leak_rate) << ", \"log_eps\": " << num(e.log_eps)
+    << ", \"seed\": " << e.seed << "},\n"
+    << "  \"mask_definition\": \"255 where the first surface hit by the pixel's ray is a dynamic object "
+       "moving faster than "
+    << num(kMovingSpeed) << " m/s at the frame time, 0 elsewhere\",\n"
+    << "  \"scene\": {\"facade_y\": [" << num(sc.facade_y[0]) << ", " << num(sc.facade_y[1])
+    << "], \"road_half_width\": " << num(sc.road_half_width) << ", \"sky\": " << num(sc.sky)
+    << ", \"buildings\": " << sc.buildings[0].size() + sc.buildings[1].size()
+    << ", \"static_boxes\": " << sc.boxes.size() << ",\n    \"agents\": [";
+  for (size_t k = 0; k < sc.agents.size(); ++k) {
+    const Agent& a = sc.agents[k];
+    j << (k ? "," : "") << "\n      {\"kind\": " << quoted(a.kind) << ", \"half_size\": " << array(a.half_size)
+      << ", \"start\": " << array(a.start) << ", \"direction\": " << array(a.direction) << ", \"speed_knots\": [";
+    for (size_t i = 0; i < a.profile.knots().size(); ++i) {
+      j << (i ? ", " : "") << "[" << num(a.profile.knots()[i].t) << ", " << num(a.profile.knots()[i].v) << "]";
+    }
+    j << "]}";
+  }
+  j << "]},\n"
+    << "  \"stats\": {\"frames\": " << st.frames << ", \"imu_samples\": " << st.imu_samples
+    << ", \"event_samples\": " << st.event_samples << ", \"event_packets\": " << st.packets
+    << ", \"events\": " << st.events << ", \"on_fraction\": "
+    << num(st.events ? static_cast<double>(st.on_events) / st.events : 0.0)
+    << ", \"events_per_second\": " << num(st.events / o.duration)
+    << ", \"mean_mask_fraction\": " << num(st.mean_mask_fraction)
+    << ", \"max_mask_fraction\": " << num(st.max_mask_fraction) << ", \"path_length\": " << num(st.path_length)
+    << "},\n"
+    << "  \"files\": {\"bag\": \"sequence.bag\", \"groundtruth\": \"groundtruth.txt\", \"imu_biases\": "
+       "\"imu_biases.txt\", \"masks\": \"masks/<t in ns>.png\", \"config\": \"config/e2vins.yaml\", "
+       "\"calibration\": \"config/cam0.yaml\"}\n"
+    << "}\n";
+  std::ofstream f(path);
+  f << j.str();
+  if (!f) throw std::runtime_error(path.string() + ": cannot write");
+}
+
+}  // namespace sim
+}  // namespace e2vins

@@ -1,0 +1,119 @@
+#include "e2vins/sim/sequence.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <opencv2/imgproc.hpp>
+
+#include "e2vins/event_frontend/event_synthesis.h"
+
+namespace e2vins {
+namespace sim {
+
+SequenceGenerator::SequenceGenerator(const SimOptions& options)
+    : options_(options),
+      layout_(makeLayout(options.layout)),
+      camera_(std::make_shared<PinholeCamera>(layout_.camera)),
+      trajectory_(options.motion, layout_.body_nominal, options.seed),
+      scene_(Scene::build(options.level, options.seed, options.duration, trajectory_)),
+      renderer_(camera_, layout_.body_T_cam),
+      substeps_(std::max(1, static_cast<int>(std::lround(options.event_sample_rate / layout_.frame_rate)))) {}
+
+SequenceStats SequenceGenerator::run(SequenceSink* sink, const std::function<void(double)>& progress) {
+  SequenceStats stats;
+  const double frame_dt = 1.0 / layout_.frame_rate;
+  const int frames = static_cast<int>(std::floor(options_.duration / frame_dt + 1e-9)) + 1;
+  const double imu_dt = 1.0 / options_.imu.rate;
+  const long imu_count = static_cast<long>(std::floor(options_.duration / imu_dt + 1e-9)) + 1;
+  const int threads = std::max(1, options_.threads);
+
+  ImuSynthesizer imu(options_.imu, options_.seed, options_.imu_noise_free);
+  long imu_next = 0;
+  Eigen::Vector3d last_p = trajectory_.at(0.0).p;
+  auto emitImuUpTo = [&](double t) {
+    for (; imu_next < imu_count && imu_next * imu_dt <= t + 1e-12; ++imu_next) {
+      const BodyState truth = trajectory_.at(imu_next * imu_dt);
+      const Eigen::Vector3d ba = imu.accBias(), bg = imu.gyrBias();
+      const ImuSample sample = imu.measure(truth);
+      sink->onImu(sample, truth, ba, bg);
+      stats.path_length += (truth.p - last_p).norm();
+      last_p = truth.p;
+      ++stats.imu_samples;
+    }
+  };
+
+  std::unique_ptr<EventSynthesizer> synthesizer;
+  if (options_.events) {
+    synthesizer = std::make_unique<EventSynthesizer>(camera_->width(), camera_->height(), options_.events_config);
+  }
+  std::vector<Event> pending;
+  long packet_index = 0;  // packet k covers (k L, (k+1) L]
+  auto flushPackets = [&](double t_done, bool final) {
+    while (true) {
+      const double end = (packet_index + 1) * kPacketLength;
+      if (end > t_done + 1e-12 && !(final && !pending.empty())) break;
+      if (end > options_.duration + kPacketLength) break;
+      auto split = std::upper_bound(pending.begin(), pending.end(), end,
+                                    [](double t, const Event& e) { return t < e.t; });
+      std::vector<Event> packet(pending.begin(), split);
+      pending.erase(pending.begin(), split);
+      sink->onEvents(end, packet);
+      ++stats.packets;
+      ++packet_index;
+    }
+  };
+
+  RenderOutput rendered;
+  double mask_sum = 0.0;
+  double next_progress = 1.0;
+  const long total_samples = static_cast<long>(frames - 1) * substeps_ + 1;
+  for (long s = 0; s < total_samples; ++s) {
+    const bool is_frame = s % substeps_ == 0;
+    if (!is_frame && !synthesizer) continue;
+    const double t = static_cast<double>(s) / (substeps_ * layout_.frame_rate);
+    emitImuUpTo(t);
+    renderer_.render(scene_, trajectory_.at(t), &rendered, threads);
+
+    if (synthesizer) {
+      const cv::Mat log_image = EventSynthesizer::toLogIntensity(rendered.intensity, options_.events_config.log_eps);
+      std::vector<Event> fresh;
+      std::string error;
+      synthesizer->addSample(log_image, t, &fresh, &error, threads);
+      for (const Event& e : fresh) stats.on_events += e.polarity ? 1 : 0;
+      stats.events += fresh.size();
+      pending.insert(pending.end(), fresh.begin(), fresh.end());
+      ++stats.event_samples;
+    }
+
+    if (is_frame) {
+      const long k = s / substeps_;
+      cv::Mat noise(rendered.intensity.size(), CV_32FC1);
+      cv::RNG rng(options_.seed * 1000003ull + static_cast<uint64_t>(k) + 1);
+      rng.fill(noise, cv::RNG::NORMAL, 0.0, kImageNoise);
+      cv::Mat grey;
+      cv::Mat(rendered.intensity + noise).convertTo(grey, CV_8U, 255.0, 0.5);
+      cv::Mat bgr;
+      cv::cvtColor(grey, bgr, cv::COLOR_GRAY2BGR);
+      const cv::Mat mask = Renderer::movingMask(scene_, rendered, t);
+      const double fraction = cv::countNonZero(mask) / static_cast<double>(mask.total());
+      mask_sum += fraction;
+      stats.max_mask_fraction = std::max(stats.max_mask_fraction, fraction);
+      ++stats.frames;
+      if (synthesizer) flushPackets(t, false);
+      sink->onFrame(t, bgr, mask, rendered);
+    } else if (synthesizer) {
+      flushPackets(t, false);
+    }
+    if (progress && t >= next_progress) {
+      progress(t);
+      next_progress += 1.0;
+    }
+  }
+  emitImuUpTo(options_.duration);
+  if (synthesizer) flushPackets(options_.duration, true);
+  stats.mean_mask_fraction = stats.frames ? mask_sum / stats.frames : 0.0;
+  return stats;
+}
+
+}  // namespace sim
+}  // namespace e2vins

@@ -1,0 +1,89 @@
+#include "e2vins/sim/trajectory.h"
+
+#include <cmath>
+#include <random>
+
+namespace e2vins {
+namespace sim {
+
+double SineSum::value(double t) const {
+  double s = 0.0;
+  for (size_t k = 0; k < amp.size(); ++k) s += amp[k] * std::sin(freq[k] * t + phase[k]);
+  return s;
+}
+
+double SineSum::rate(double t) const {
+  double s = 0.0;
+  for (size_t k = 0; k < amp.size(); ++k) s += amp[k] * freq[k] * std::cos(freq[k] * t + phase[k]);
+  return s;
+}
+
+double SineSum::accel(double t) const {
+  double s = 0.0;
+  for (size_t k = 0; k < amp.size(); ++k) {
+    s -= amp[k] * freq[k] * freq[k] * std::sin(freq[k] * t + phase[k]);
+  }
+  return s;
+}
+
+namespace {
+
+SineSum makeSines(double a0, double w0, double a1, double w1, std::mt19937_64* rng) {
+  std::uniform_real_distribution<double> phase(0.0, 2.0 * M_PI);
+  SineSum s;
+  s.amp = {a0, a1};
+  s.freq = {w0, w1};
+  s.phase = {phase(*rng), phase(*rng)};
+  return s;
+}
+
+}  // namespace
+
+Trajectory::Trajectory(MotionKind kind, const Eigen::Matrix3d& body_nominal, uint64_t seed)
+    : kind_(kind), body_nominal_(body_nominal) {
+  std::mt19937_64 rng(seed * 7919 + 17);
+  if (kind == MotionKind::kStreet) {
+    // Forward drive at ~4.5 m/s with sway: accelerations of 0.5-2 m/s^2 on
+    // every axis and angular rates of 0.2-0.4 rad/s, enough for mono VIO
+    // to see scale and gravity within the first seconds.
+    mean_speed_ = 4.5;
+    x_ = makeSines(0.6, 1.1, 0.15, 2.3, &rng);
+    y_ = makeSines(0.45, 1.5, 0.2, 2.7, &rng);
+    z_ = makeSines(0.12, 2.2, 0.05, 3.7, &rng);
+    yaw_ = makeSines(0.12, 1.3, 0.05, 2.9, &rng);
+    pitch_ = makeSines(0.05, 2.1, 0.03, 3.3, &rng);
+    roll_ = makeSines(0.06, 1.7, 0.03, 3.1, &rng);
+  } else {
+    // Rotation in place: larger angles, no translation at all.
+    yaw_ = makeSines(0.35, 1.1, 0.1, 2.3, &rng);
+    pitch_ = makeSines(0.15, 1.7, 0.05, 2.9, &rng);
+    roll_ = makeSines(0.1, 1.3, 0.04, 3.1, &rng);
+  }
+}
+
+BodyState Trajectory::at(double t) const {
+  BodyState s;
+  s.t = t;
+  s.p = Eigen::Vector3d(mean_speed_ * t + x_.value(t), y_.value(t), height_ + z_.value(t));
+  s.v = Eigen::Vector3d(mean_speed_ + x_.rate(t), y_.rate(t), z_.rate(t));
+  s.a = Eigen::Vector3d(x_.accel(t), y_.accel(t), z_.accel(t));
+
+  const double psi = yaw_.value(t), theta = pitch_.value(t), phi = roll_.value(t);
+  const double dpsi = yaw_.rate(t), dtheta = pitch_.rate(t), dphi = roll_.rate(t);
+  const Eigen::Matrix3d r_euler = (Eigen::AngleAxisd(psi, Eigen::Vector3d::UnitZ()) *
+                                   Eigen::AngleAxisd(theta, Eigen::Vector3d::UnitY()) *
+                                   Eigen::AngleAxisd(phi, Eigen::Vector3d::UnitX()))
+                                      .toRotationMatrix();
+  // Angular rate of R = Rz(psi) Ry(theta) Rx(phi) expressed in its own frame.
+  const double sphi = std::sin(phi), cphi = std::cos(phi);
+  const double sth = std::sin(theta), cth = std::cos(theta);
+  const Eigen::Vector3d omega_euler(dphi - dpsi * sth, dtheta * cphi + dpsi * sphi * cth,
+                                    -dtheta * sphi + dpsi * cphi * cth);
+  // R_wb = R_euler * R_nominal  =>  omega_b = R_nominal^T omega_euler.
+  s.q = Eigen::Quaterniond(r_euler * body_nominal_).normalized();
+  s.omega = body_nominal_.transpose() * omega_euler;
+  return s;
+}
+
+}  // namespace sim
+}  // namespace e2vins
