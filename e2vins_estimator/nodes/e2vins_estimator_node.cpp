@@ -16,7 +16,7 @@
 #include <sensor_msgs/PointCloud.h>
 #include <tf2_ros/transform_broadcaster.h>
 
-#include "../../feature_tracker/nodes/feature_msg.h"
+#include "feature_msg.h"
 #include "e2vins/common/config.h"
 #include "e2vins/estimator/pipeline.h"
 #include "e2vins/feature_tracker/grayscale.h"
@@ -170,7 +170,7 @@ class EstimatorNode {
     if (weights_pub_.getNumSubscribers() > 0) {
       cv::Mat backdrop;
       for (const auto& image : images_)
-        if (std::abs(image.t - report.t) < kMapMatchTolerance) backdrop = image.gray;
+        if (std::abs(image.t - report.t) < kMapMatchTolerance) backdrop = image.map;
       if (backdrop.empty()) backdrop = cv::Mat::zeros(config_.image_height, config_.image_width, CV_8UC1);
       cv_bridge::CvImage out(odometry.header, "bgr8", drawFeatureWeights(backdrop, report.weights));
       weights_pub_.publish(out.toImageMsg());
@@ -182,7 +182,7 @@ class EstimatorNode {
 
   struct TimedMap {
     double t;
-    cv::Mat map;
+    cv::Mat map;  // dynamicity (CV_32F) or, for images_, the gray frame
   };
   Config config_;
   std::unique_ptr<RunOutputs> outputs_;

@@ -2,7 +2,6 @@
 
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 
 #include <ceres/ceres.h>
 
@@ -282,10 +281,6 @@ bool Estimator::tryInitialize(std::string* message) {
     return false;
   }
   gravity_ = result.gravity;
-  if (std::getenv("E2VINS_DEBUG_INIT"))
-    std::fprintf(stderr, "DEBUG init: scale %.4f dist %.4f v0 %.4f g (%.3f %.3f %.3f)\n", result.scale,
-                 (result.p_wb.back() - result.p_wb.front()).norm(), result.v_wb.front().norm(),
-                 result.gravity.x(), result.gravity.y(), result.gravity.z());
   for (int k = 0; k <= frame_count_; ++k) {
     Slot& s = slots_[k];
     writePose(result.p_wb[k], result.q_wb[k], s.pose);

@@ -3,14 +3,50 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <vector>
 
 #include <opencv2/imgproc.hpp>
+#include <opencv2/video/tracking.hpp>
 
 namespace e2vins {
+namespace {
+
+// 8-bit grey of an accepted frame (its log intensity was already checked).
+cv::Mat greyOf(const cv::Mat& frame) {
+  cv::Mat grey = frame;
+  if (frame.channels() == 3) cv::cvtColor(frame, grey, cv::COLOR_BGR2GRAY);
+  if (grey.depth() == CV_8U) return grey.clone();
+  cv::Mat out;
+  grey.convertTo(out, CV_8U, grey.depth() == CV_16U ? 1.0 / 257.0 : 255.0);
+  return out;
+}
+
+// Log intensity at fraction a of the way from l0 to l1 along flow (l0 -> l1):
+// both frames are warped to the intermediate time and blended.
+void flowBlend(const cv::Mat& l0, const cv::Mat& l1, const cv::Mat& flow, double a, cv::Mat* out) {
+  cv::Mat map0(flow.size(), CV_32FC2), map1(flow.size(), CV_32FC2);
+  const float fa = static_cast<float>(a), fb = static_cast<float>(1.0 - a);
+  for (int y = 0; y < flow.rows; ++y) {
+    const cv::Vec2f* f = flow.ptr<cv::Vec2f>(y);
+    cv::Vec2f* m0 = map0.ptr<cv::Vec2f>(y);
+    cv::Vec2f* m1 = map1.ptr<cv::Vec2f>(y);
+    for (int x = 0; x < flow.cols; ++x) {
+      m0[x] = cv::Vec2f(x - fa * f[x][0], y - fa * f[x][1]);
+      m1[x] = cv::Vec2f(x + fb * f[x][0], y + fb * f[x][1]);
+    }
+  }
+  cv::Mat w0, w1;
+  cv::remap(l0, w0, map0, cv::noArray(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+  cv::remap(l1, w1, map1, cv::noArray(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+  cv::addWeighted(w0, 1.0 - a, w1, a, 0.0, *out);
+}
+
+}  // namespace
 
 FramesToEvents::FramesToEvents(int width, int height, const EventSynthesisConfig& config, int substeps,
-                               bool adaptive)
-    : synthesizer_(width, height, config), substeps_(substeps), adaptive_(adaptive) {
+                               bool adaptive, FrameInterpolation interpolation)
+    : synthesizer_(width, height, config), substeps_(substeps), adaptive_(adaptive),
+      interpolation_(interpolation) {
   if (substeps < 1 || substeps > kMaxSubsteps) {
     throw std::invalid_argument("frames to events: substeps must be in [1, " + std::to_string(kMaxSubsteps) +
                                 "], got " + std::to_string(substeps));
@@ -46,11 +82,21 @@ bool FramesToEvents::frameToLogIntensity(const cv::Mat& frame, double log_eps, c
   return false;
 }
 
-int FramesToEvents::substepsFor(const cv::Mat& next) const {
+int FramesToEvents::substepsFor(const cv::Mat& next, const cv::Mat& flow) const {
   if (!adaptive_) return substeps_;
   const double max_change = cv::norm(next, prev_, cv::NORM_INF);
   if (!std::isfinite(max_change)) return kMaxSubsteps;
-  const int needed = static_cast<int>(std::ceil(max_change / min_threshold_));
+  int needed = static_cast<int>(std::ceil(max_change / min_threshold_));
+  if (!flow.empty()) {
+    // Along a flow the change is a moving edge: about one pixel per sub-sample.
+    double max_flow = 0.0;
+    cv::Mat magnitude;
+    std::vector<cv::Mat> parts;
+    cv::split(flow, parts);
+    cv::magnitude(parts[0], parts[1], magnitude);
+    cv::minMaxLoc(magnitude, nullptr, &max_flow);
+    needed = std::max(substeps_, static_cast<int>(std::ceil(max_flow)));
+  }
   return std::clamp(needed, substeps_, kMaxSubsteps);
 }
 
@@ -72,14 +118,22 @@ bool FramesToEvents::addFrame(const cv::Mat& frame, double t, std::vector<Event>
   cv::Mat next;
   if (!frameToLogIntensity(frame, synthesizer_.config().log_eps, &next, error)) return false;
 
+  const bool use_flow = interpolation_ == FrameInterpolation::kFlow;
+  cv::Mat grey = use_flow ? greyOf(frame) : cv::Mat();
   if (!initialized()) {
     if (!synthesizer_.addSample(next, t, events, error)) return false;
     prev_ = next;
+    prev_grey_ = grey;
     t_prev_ = t;
     return true;
   }
 
-  const int n = substepsFor(next);
+  cv::Mat flow;
+  if (use_flow) {
+    // Pyramid deep enough for tens of pixels per frame interval.
+    cv::calcOpticalFlowFarneback(prev_grey_, grey, flow, 0.5, 4, 21, 3, 5, 1.1, 0);
+  }
+  const int n = substepsFor(next, flow);
   const double t0 = t_prev_;
   cv::Mat blend;
   for (int k = 1; k <= n; ++k) {
@@ -87,6 +141,8 @@ bool FramesToEvents::addFrame(const cv::Mat& frame, double t, std::vector<Event>
     // The last sub-sample is the frame itself, at exactly its time.
     if (k == n) {
       blend = next;
+    } else if (use_flow) {
+      flowBlend(prev_, next, flow, a, &blend);
     } else {
       cv::addWeighted(prev_, 1.0 - a, next, a, 0.0, blend);
     }
@@ -95,6 +151,7 @@ bool FramesToEvents::addFrame(const cv::Mat& frame, double t, std::vector<Event>
     if (!synthesizer_.addSample(blend, tk, events, error)) return false;
   }
   prev_ = next;
+  prev_grey_ = grey;
   t_prev_ = t;
   last_substeps_ = n;
   return true;

@@ -1,173 +1,201 @@
-// End-to-end: the sliding-window estimator on a synthetic sequence (analytic
-// motion, ring of landmarks, noisy IMU and pixels) initializes, tracks the
-// truth and estimates the biases.
+// The sliding-window estimator on a synthetic sequence (analytic motion, ring
+// of landmarks, noisy IMU and pixels): initialization, accuracy against the
+// truth, biases, IMU-rate propagation, determinism, failure handling.
+// E2VINS_TEST_VERBOSE=1 prints progress.
 #include <cstdlib>
-#include <random>
+#include <string>
 
 #include <gtest/gtest.h>
-#include <Eigen/SVD>
 
-#include "analytic_motion.h"
-#include "e2vins/common/config.h"
 #include "e2vins/estimator/estimator.h"
 #include "e2vins/estimator/feature_manager.h"
+#include "e2vins/estimator/so3.h"
+#include "synthetic_sequence.h"
 
 using namespace e2vins;
-using e2vins_test::AnalyticMotion;
+using e2vins_test::SequenceSpec;
+using e2vins_test::SyntheticSequence;
 
 namespace {
 
-struct Sequence {
-  Config config;
-  std::vector<Eigen::Vector3d> landmarks;
-  Eigen::Matrix3d R_bc;
-  Eigen::Vector3d t_bc{0.05, 0.0, 0.02};
-  Eigen::Vector3d ba{0.05, -0.03, 0.02}, bg{0.01, -0.005, 0.008};
+struct RunOutput {
+  std::vector<EstimatorResult> results;
+  std::vector<Eigen::Vector3d> est_p, gt_p;
+  double init_time = -1;
+  std::vector<std::string> resets;
+  double path_length = 0;
 };
 
-Sequence makeSequence() {
-  Sequence s;
-  s.R_bc << 0, 0, 1, -1, 0, 0, 0, -1, 0;
-  PinholeCamera::Params cam;
-  cam.width = 752;
-  cam.height = 480;
-  cam.fx = cam.fy = 376;
-  cam.cx = 376;
-  cam.cy = 240;
-  CameraConfig cc;
-  cc.model = std::make_shared<PinholeCamera>(cam);
-  cc.body_T_cam.block<3, 3>(0, 0) = s.R_bc;
-  cc.body_T_cam.block<3, 1>(0, 3) = s.t_bc;
-  s.config.cameras = {cc};
-  s.config.image_width = 752;
-  s.config.image_height = 480;
-  s.config.acc_n = 0.02;
-  s.config.gyr_n = 0.002;
-  s.config.acc_w = 1e-4;
-  s.config.gyr_w = 1e-5;
-  s.config.max_solver_time = 10.0;  // iterations bound the solve, not the clock
-  s.config.max_num_iterations = 8;
-  s.config.dynamicity_mode = DynamicityMode::kOff;
-  std::mt19937 rng(4);
-  std::uniform_real_distribution<double> ang(-M_PI, M_PI), rad(6.0, 12.0), z(-3.0, 3.0);
-  for (int k = 0; k < 800; ++k) {
-    const double a = ang(rng), r = rad(rng);
-    s.landmarks.emplace_back(r * std::cos(a), r * std::sin(a), z(rng));
+RunOutput run(SyntheticSequence& seq, Estimator& est, double duration) {
+  RunOutput out;
+  const bool verbose = std::getenv("E2VINS_TEST_VERBOSE") != nullptr;
+  for (int k = 0; k * seq.imuDt() <= duration; ++k) {
+    est.addImu(seq.imu(k));
+    if (!seq.isFrame(k)) continue;
+    const double t = k * seq.imuDt();
+    const EstimatorResult r = est.processFrame(seq.frame(t));
+    out.results.push_back(r);
+    if (!r.reset_reason.empty()) out.resets.push_back(r.reset_reason);
+    if (!r.pose_valid) continue;
+    if (out.init_time < 0) out.init_time = t;
+    out.est_p.push_back(r.pose.p);
+    out.gt_p.push_back(seq.motion().at(t).p);
+    if (verbose && out.est_p.size() % 10 == 0)
+      std::printf("t=%.2f ATE so far %.4f m, ba %.3f bg %.4f, solve %.1f ms, %d features\n", t,
+                  e2vins_test::alignedRmse(out.est_p, out.gt_p), est.latestAccBias().norm(),
+                  est.latestGyroBias().norm(), r.solve_ms, r.features);
   }
-  return s;
+  for (size_t k = 1; k < out.gt_p.size(); ++k) out.path_length += (out.gt_p[k] - out.gt_p[k - 1]).norm();
+  return out;
 }
 
-double alignedRmse(const std::vector<Eigen::Vector3d>& est, const std::vector<Eigen::Vector3d>& gt) {
-  Eigen::Vector3d me = Eigen::Vector3d::Zero(), mg = Eigen::Vector3d::Zero();
-  for (size_t k = 0; k < est.size(); ++k) { me += est[k]; mg += gt[k]; }
-  me /= est.size();
-  mg /= gt.size();
-  Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
-  for (size_t k = 0; k < est.size(); ++k) C += (gt[k] - mg) * (est[k] - me).transpose();
-  Eigen::JacobiSVD<Eigen::Matrix3d> svd(C, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
-  if ((svd.matrixU() * svd.matrixV().transpose()).determinant() < 0) D(2, 2) = -1;
-  const Eigen::Matrix3d R = svd.matrixU() * D * svd.matrixV().transpose();
-  double sum = 0;
-  for (size_t k = 0; k < est.size(); ++k) sum += (R * (est[k] - me) + mg - gt[k]).squaredNorm();
-  return std::sqrt(sum / est.size());
+EstimatorOptions deterministic() {
+  EstimatorOptions o;
+  o.deterministic = true;
+  return o;
 }
 
 }  // namespace
 
-TEST(Estimator, TracksSyntheticSequence) {
-  const Sequence seq = makeSequence();
-  const AnalyticMotion motion;
-  EstimatorOptions opts;
-  opts.deterministic = true;
-  Estimator est(seq.config, opts);
-  std::mt19937 rng(9);
-  std::normal_distribution<double> unit(0.0, 1.0);
-  const double imu_dt = 1.0 / 200.0, duration = 16.0;
-  const int imu_per_frame = std::getenv("E2VINS_TEST_IMU_PER_FRAME") ? std::atoi(std::getenv("E2VINS_TEST_IMU_PER_FRAME")) : 10;  // 20 Hz frames
-  const double pixel_sigma = std::getenv("E2VINS_TEST_CLEAN") ? 0.0 : 0.5 / 376.0;
-  std::vector<Eigen::Vector3d> est_p, gt_p;
-  double init_time = -1;
-  int resets = 0;
-  for (int k = 0; k * imu_dt <= duration; ++k) {
-    const double t = k * imu_dt;
-    const bool clean = std::getenv("E2VINS_TEST_CLEAN") != nullptr;
-    ImuSample m = clean ? motion.imu(t) : motion.imu(t, seq.ba, seq.bg);
-    for (int i = 0; i < 3 && !clean; ++i) {
-      m.acc[i] += unit(rng) * seq.config.acc_n / std::sqrt(imu_dt);
-      m.gyr[i] += unit(rng) * seq.config.gyr_n / std::sqrt(imu_dt);
-    }
-    est.addImu(m);
-    if (k % imu_per_frame != 0) continue;
-    const auto st = motion.at(t);
-    FeatureFrame frame;
-    frame.t = t;
-    for (size_t id = 0; id < seq.landmarks.size(); ++id) {
-      const Eigen::Vector3d P_b = st.q.conjugate() * (seq.landmarks[id] - st.p);
-      const Eigen::Vector3d P_c = seq.R_bc.transpose() * (P_b - seq.t_bc);
-      if (P_c.z() < 0.5) continue;
-      const double x = P_c.x() / P_c.z(), y = P_c.y() / P_c.z();
-      if (std::abs(x) > 0.95 || std::abs(y) > 0.6) continue;
-      FeatureObservation o;
-      o.id = static_cast<int64_t>(id);
-      o.x = x + pixel_sigma * unit(rng);
-      o.y = y + pixel_sigma * unit(rng);
-      o.u = 376 * o.x + 376;
-      o.v = 376 * o.y + 240;
-      frame.features.push_back(o);
-    }
-    const EstimatorResult r = est.processFrame(frame);
-    if (!r.reset_reason.empty()) {
-      ++resets;
-      ADD_FAILURE() << "reset at t=" << t << ": " << r.reset_reason;
-    }
-    if (r.pose_valid) {
-      if (init_time < 0) {
-        init_time = t;
-        if (std::getenv("E2VINS_TEST_VERBOSE")) {
-          const auto w = est.windowPoses();
-          const double t0 = w.front().t, t1 = w.back().t;
-          std::printf("init window %.2f..%.2f: est dist %.3f true dist %.3f\n", t0, t1,
-                      (w.back().p - w.front().p).norm(), (motion.at(t1).p - motion.at(t0).p).norm());
-        }
-      }
-      est_p.push_back(r.pose.p);
-      gt_p.push_back(st.p);
-      if (std::getenv("E2VINS_TEST_VERBOSE") && (est_p.size() % 20 == 0 || est_p.size() < 30)) {
-        std::printf("|v| est %.3f true %.3f  z est-true %.3f\n", r.velocity.norm(), st.v.norm(), r.pose.p.z() - est_p.front().z() - (st.p.z() - gt_p.front().z()));
-        std::printf("t=%.2f rmse so far %.4f ba=(%.3f %.3f %.3f) bg=(%.4f %.4f %.4f) solve %.1f ms feats %d kf %d\n", t,
-                    alignedRmse(est_p, gt_p), est.latestAccBias().x(), est.latestAccBias().y(),
-                    est.latestAccBias().z(), est.latestGyroBias().x(), est.latestGyroBias().y(),
-                    est.latestGyroBias().z(), r.solve_ms, r.features, r.keyframe);
-      }
-      EXPECT_LT(r.features, 400);
-    }
-  }
-  ASSERT_GE(init_time, 0.0) << "never initialized";
-  EXPECT_LT(init_time, 3.0);
-  EXPECT_EQ(resets, 0);
-  ASSERT_GT(est_p.size(), 200u);
-  double length = 0;
-  for (size_t k = 1; k < gt_p.size(); ++k) length += (gt_p[k] - gt_p[k - 1]).norm();
-  const double rmse = alignedRmse(est_p, gt_p);
+TEST(Estimator, InitializesAndTracksSyntheticSequence) {
+  SyntheticSequence seq;
+  Estimator est(seq.config(), deterministic());
+  const RunOutput out = run(seq, est, 16.0);
+  for (const auto& r : out.resets) ADD_FAILURE() << "reset: " << r;
+  ASSERT_GE(out.init_time, 0.0) << "never initialized";
+  EXPECT_LT(out.init_time, 3.0);
+  ASSERT_GT(out.est_p.size(), 120u);
+  const double rmse = e2vins_test::alignedRmse(out.est_p, out.gt_p);
   RecordProperty("ate_rmse_m", std::to_string(rmse));
-  std::printf("init at %.2f s, %zu poses, path %.1f m, ATE RMSE %.4f m (%.3f %%)\n", init_time,
-              est_p.size(), length, rmse, 100 * rmse / length);
-  if (std::getenv("E2VINS_TEST_VERBOSE")) {
-    const size_t half = est_p.size() / 2;
-    std::vector<Eigen::Vector3d> e2(est_p.begin() + half, est_p.end()), g2(gt_p.begin() + half, gt_p.end());
-    std::printf("second half RMSE %.4f m\n", alignedRmse(e2, g2));
-    std::vector<Eigen::Vector3d> e3(est_p.begin(), est_p.begin() + 40), g3(gt_p.begin(), gt_p.begin() + 40);
-    std::printf("first 40 RMSE %.4f m\n", alignedRmse(e3, g3));
-  }
-  EXPECT_LT(rmse, 0.01 * length);
-  EXPECT_LT((est.latestGyroBias() - seq.bg).norm(), 0.003);
-  EXPECT_LT((est.latestAccBias() - seq.ba).norm(), 0.1);
-  // Landmarks in the world agree with the truth after the same alignment
-  // would be applied; here only check they exist and are finite.
+  std::printf("init at %.2f s, %zu poses, path %.1f m, ATE RMSE %.4f m (%.3f %% of path)\n", out.init_time,
+              out.est_p.size(), out.path_length, rmse, 100 * rmse / out.path_length);
+  EXPECT_LT(rmse, 0.005 * out.path_length);
+  EXPECT_LT((est.latestGyroBias() - seq.spec().bg).norm(), 0.003);
+  EXPECT_LT((est.latestAccBias() - seq.spec().ba).norm(), 0.1);
+  EXPECT_NEAR(est.gravity().norm(), 9.81, 1e-9);
   const auto lms = est.landmarks();
   EXPECT_GT(lms.size(), 50u);
   for (const auto& kv : lms) EXPECT_TRUE(kv.second.allFinite());
+  EXPECT_EQ(est.windowPoses().size(), static_cast<size_t>(seq.config().window_size));
+  // Every feature in the window has a weight entry, and none other.
+  EXPECT_FALSE(est.featureWeights().empty());
+  for (const auto& kv : est.featureWeights()) EXPECT_EQ(kv.second.weight, 1.0);
+}
+
+TEST(Estimator, NoiseFreeSequenceIsRecoveredExactly) {
+  SequenceSpec spec;
+  spec.imu_noise = false;
+  spec.pixel_sigma_px = 0.0;
+  SyntheticSequence seq(spec);
+  Estimator est(seq.config(), deterministic());
+  const RunOutput out = run(seq, est, 6.0);
+  ASSERT_GT(out.est_p.size(), 30u);
+  EXPECT_TRUE(out.resets.empty());
+  const double rmse = e2vins_test::alignedRmse(out.est_p, out.gt_p);
+  std::printf("noise-free ATE RMSE %.2e m\n", rmse);
+  EXPECT_LT(rmse, 1e-3);
+}
+
+TEST(Estimator, LatestPoseIsPropagatedAtImuRate) {
+  SyntheticSequence seq;
+  Estimator est(seq.config(), deterministic());
+  run(seq, est, 8.0);
+  ASSERT_TRUE(est.initialized());
+  // Feed 0.08 s more IMU without a frame: the latest pose follows the truth.
+  const int k0 = static_cast<int>(std::round(8.0 / seq.imuDt())) + 1;
+  for (int k = k0; k < k0 + 16; ++k) est.addImu(seq.imu(k));
+  const TimedPose p = est.latestPose();
+  const double t = (k0 + 15) * seq.imuDt();
+  EXPECT_NEAR(p.t, t, 1e-9);
+  const auto windows = est.windowPoses();
+  const auto truth_last_frame = seq.motion().at(windows.back().t);
+  const auto truth_now = seq.motion().at(t);
+  // Compare the motion since the last frame (removes the absolute gauge).
+  const Eigen::Vector3d est_delta = windows.back().q.conjugate() * (p.p - windows.back().p);
+  const Eigen::Vector3d true_delta = truth_last_frame.q.conjugate() * (truth_now.p - truth_last_frame.p);
+  EXPECT_GT(true_delta.norm(), 0.05);
+  EXPECT_LT((est_delta - true_delta).norm(), 0.02);
+}
+
+TEST(Estimator, DeterministicRunsAreBitIdentical) {
+  std::vector<Eigen::Vector3d> a, b;
+  for (auto* out : {&a, &b}) {
+    SyntheticSequence seq;
+    Estimator est(seq.config(), deterministic());
+    *out = run(seq, est, 4.0).est_p;
+  }
+  ASSERT_FALSE(a.empty());
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t k = 0; k < a.size(); ++k) EXPECT_EQ(a[k], b[k]) << "frame " << k;
+}
+
+TEST(Estimator, LosingAllFeaturesResetsWithReasonAndReinitializes) {
+  SyntheticSequence seq;
+  Estimator est(seq.config(), deterministic());
+  run(seq, est, 4.0);
+  ASSERT_TRUE(est.initialized());
+  int k = static_cast<int>(std::round(4.0 / seq.imuDt())) + 1;
+  std::string reason;
+  for (; reason.empty() && k < 2000; ++k) {
+    est.addImu(seq.imu(k));
+    if (!seq.isFrame(k)) continue;
+    FeatureFrame empty;
+    empty.t = k * seq.imuDt();
+    reason = est.processFrame(empty).reset_reason;
+  }
+  EXPECT_NE(reason.find("too few tracked features"), std::string::npos) << reason;
+  EXPECT_FALSE(est.initialized());
+  EXPECT_TRUE(est.landmarks().empty());
+  // Back to normal input: it initializes again.
+  bool again = false;
+  for (int end = k + 600; k < end && !again; ++k) {
+    est.addImu(seq.imu(k));
+    if (seq.isFrame(k)) again = est.processFrame(seq.frame(k * seq.imuDt())).pose_valid;
+  }
+  EXPECT_TRUE(again);
+}
+
+TEST(Estimator, BadInputIsRejectedWithoutCrashing) {
+  SyntheticSequence seq;
+  Estimator est(seq.config(), deterministic());
+  ImuSample bad;
+  bad.t = 0.0;
+  bad.acc.x() = std::numeric_limits<double>::quiet_NaN();
+  est.addImu(bad);
+  EXPECT_EQ(est.droppedImu(), 1u);
+  est.addImu(seq.imu(0));
+  est.addImu(seq.imu(0));  // duplicate time
+  EXPECT_EQ(est.droppedImu(), 2u);
+  FeatureFrame f = seq.frame(0.0);
+  f.features[0].x = std::numeric_limits<double>::infinity();
+  EXPECT_NO_THROW(est.processFrame(f));
+  // A frame not after the previous one is skipped with a message.
+  const EstimatorResult r = est.processFrame(seq.frame(0.0));
+  EXPECT_NE(r.init_message.find("not after the previous frame"), std::string::npos);
+}
+
+TEST(Estimator, WeightUpdateHookRunsAlternatingRounds) {
+  SyntheticSequence seq;
+  seq.config().dynamicity_mode = DynamicityMode::kResidual;
+  seq.config().alternating_max_iter = 3;
+  Estimator est(seq.config(), deterministic());
+  int calls = 0;
+  bool costs_sane = true;
+  est.setWeightUpdate([&](const std::map<int64_t, double>& costs, std::map<int64_t, FeatureWeightState>* w) {
+    ++calls;
+    for (const auto& kv : costs) costs_sane &= std::isfinite(kv.second) && kv.second >= 0 && w->count(kv.first);
+    return true;  // always ask for another round
+  });
+  const RunOutput out = run(seq, est, 3.0);
+  ASSERT_GE(out.init_time, 0.0);
+  EXPECT_TRUE(costs_sane);
+  int solved = 0;
+  for (const auto& r : out.results)
+    if (r.pose_valid) {
+      ++solved;
+      EXPECT_EQ(r.alternating_rounds, 3);
+    }
+  EXPECT_EQ(calls, 2 * solved);  // the hook is not called after the last round
 }
 
 TEST(FeatureManager, TriangulatesExactObservations) {
@@ -203,7 +231,6 @@ TEST(FeatureManager, TriangulatesExactObservations) {
 }
 
 TEST(FeatureManager, KeyframeByParallax) {
-  FeatureManager fm(10.0 / 376.0);
   auto frameWithShift = [](double shift) {
     FeatureFrame f;
     for (int id = 0; id < 50; ++id) {
@@ -215,12 +242,17 @@ TEST(FeatureManager, KeyframeByParallax) {
     }
     return f;
   };
+  FeatureManager fm(10.0 / 376.0);
   EXPECT_TRUE(fm.addFrame(0, frameWithShift(0.0), 0));
   EXPECT_TRUE(fm.addFrame(1, frameWithShift(0.001), 0));
-  // Slots 0->1 moved 0.001 (0.4 px): slot 2 says "not a keyframe".
+  // Slots 0 -> 1 moved 0.4 px: slot 1 is not a keyframe.
   EXPECT_FALSE(fm.addFrame(2, frameWithShift(0.002), 0));
   FeatureManager fm2(10.0 / 376.0);
   fm2.addFrame(0, frameWithShift(0.0), 0);
   fm2.addFrame(1, frameWithShift(0.05), 0);  // ~19 px
   EXPECT_TRUE(fm2.addFrame(2, frameWithShift(0.06), 0));
+  // Dropping the second newest keeps the tracks consecutive.
+  fm2.removeSecondNewest(2);
+  EXPECT_EQ(fm2.tracks().at(0).obs.size(), 2u);
+  EXPECT_NEAR(fm2.tracks().at(0).obs[1].pt.x(), -0.5 + 0.06, 1e-12);
 }

@@ -1,12 +1,17 @@
 // Issue 3's check of the converter: on a short simulated VIODE-layout
 // sequence, events converted from the 20 Hz frames against the simulator's
 // own events (rendered at 500 Hz): rate within a factor of 1.5, fraction of
-// ON events within 10 % (relative).
+// ON events within 10 % (relative); and the dynamicity map built from each
+// stream, scored by ROC AUC against the true motion masks, within 0.05.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cstdio>
 #include <cstdlib>
+#include <memory>
 
+#include "e2vins/event_frontend/event_frontend.h"
 #include "e2vins/event_frontend/frames_to_events.h"
 #include "e2vins/sim/sequence.h"
 
@@ -18,14 +23,71 @@ struct Counts {
   double onFraction() const { return events ? static_cast<double>(on) / events : 0.0; }
 };
 
-class FrameCollector : public sim::SequenceSink {
+// ROC AUC of a [0,1] score image against a mask, pooled over frames through
+// histograms (ties count one half).
+class PooledAuc {
  public:
-  void onImu(const ImuSample&, const sim::BodyState&, const Eigen::Vector3d&, const Eigen::Vector3d&) override {}
-  void onFrame(double t, const cv::Mat& image, const cv::Mat&, const sim::RenderOutput&) override {
+  void add(const cv::Mat& score, const cv::Mat& mask) {
+    for (int y = 0; y < score.rows; ++y) {
+      const float* d = score.ptr<float>(y);
+      const uchar* m = mask.ptr<uchar>(y);
+      for (int x = 0; x < score.cols; ++x) {
+        const int bin = std::clamp(static_cast<int>(d[x] * (kBins - 1) + 0.5f), 0, kBins - 1);
+        (m[x] ? positive_ : negative_)[bin] += 1.0;
+      }
+    }
+  }
+  double auc() const {
+    double below = 0.0, sum = 0.0, pos = 0.0, neg = 0.0;
+    for (int b = 0; b < kBins; ++b) {
+      sum += positive_[b] * (below + 0.5 * negative_[b]);
+      below += negative_[b];
+      pos += positive_[b];
+      neg += negative_[b];
+    }
+    return pos > 0 && neg > 0 ? sum / (pos * neg) : 0.5;
+  }
+
+ private:
+  static constexpr int kBins = 1024;
+  std::array<double, kBins> positive_{}, negative_{};
+};
+
+// Keeps the frames for later conversions, counts the simulator's events and
+// runs one event front end on the simulator's events and one on events
+// converted on the fly from the frames, scoring both maps per frame.
+class SequenceJudge : public sim::SequenceSink {
+ public:
+  explicit SequenceJudge(const sim::SequenceGenerator& g) {
+    const Eigen::Matrix4d body_T_cam = g.layout().body_T_cam.matrix();
+    for (auto& f : frontends_) f = std::make_unique<EventFrontend>(g.camera(), body_T_cam, 0.03, 0.7);
+  }
+  void onImu(const ImuSample& sample, const sim::BodyState&, const Eigen::Vector3d&,
+             const Eigen::Vector3d& gyr_bias) override {
+    for (auto& f : frontends_) {
+      f->addImu(sample);
+      f->setGyroBias(gyr_bias);
+    }
+  }
+  void onFrame(double t, const cv::Mat& image, const cv::Mat& mask, const sim::RenderOutput&) override {
     times.push_back(t);
     frames.push_back(image.clone());
+    if (!converter_) converter_ = std::make_unique<FramesToEvents>(image.cols, image.rows, EventSynthesisConfig{});
+    std::vector<Event> converted;
+    std::string error;
+    EXPECT_TRUE(converter_->addFrame(image, t, &converted, &error)) << error;
+    frontends_[1]->addEvents(converted);
+    const EventFrontendResult truth_map = frontends_[0]->process(t);
+    const EventFrontendResult converted_map = frontends_[1]->process(t);
+    // Judge only frames that show motion and where both maps exist.
+    if (truth_map.enough_events && converted_map.enough_events && cv::countNonZero(mask) > 0) {
+      auc_truth.add(truth_map.dynamicity, mask);
+      auc_converted.add(converted_map.dynamicity, mask);
+      ++judged_frames;
+    }
   }
   void onEvents(double, const std::vector<Event>& events) override {
+    frontends_[0]->addEvents(events);
     for (const Event& e : events) {
       ++truth.events;
       truth.on += e.polarity ? 1 : 0;
@@ -34,9 +96,15 @@ class FrameCollector : public sim::SequenceSink {
   std::vector<double> times;
   std::vector<cv::Mat> frames;
   Counts truth;
+  PooledAuc auc_truth, auc_converted;
+  int judged_frames = 0;
+
+ private:
+  std::unique_ptr<FramesToEvents> converter_;
+  std::array<std::unique_ptr<EventFrontend>, 2> frontends_;  // simulator's events, converted events
 };
 
-Counts convert(const FrameCollector& sequence, const EventSynthesisConfig& config) {
+Counts convert(const SequenceJudge& sequence, const EventSynthesisConfig& config) {
   const cv::Mat& first = sequence.frames.front();
   FramesToEvents converter(first.cols, first.rows, config);
   Counts counts;
@@ -61,7 +129,7 @@ TEST(FramesToEventsSim, ConvertedEventsMatchSimulatorRateAndPolarity) {
   options.duration = 2.0;
   options.threads = 1;
   sim::SequenceGenerator generator(options);
-  FrameCollector sequence;
+  SequenceJudge sequence(generator);
   generator.run(&sequence);
   ASSERT_GE(sequence.frames.size(), 40u);
   ASSERT_GT(sequence.truth.events, 100000u);
@@ -74,6 +142,13 @@ TEST(FramesToEventsSim, ConvertedEventsMatchSimulatorRateAndPolarity) {
   EXPECT_GT(ratio, 1.0 / 1.5);
   EXPECT_LT(ratio, 1.5);
   EXPECT_NEAR(converted.onFraction(), sequence.truth.onFraction(), 0.1 * sequence.truth.onFraction());
+
+  const double auc_truth = sequence.auc_truth.auc(), auc_converted = sequence.auc_converted.auc();
+  std::printf("dynamicity ROC AUC over %d frames: simulator events %.3f, converted events %.3f\n",
+              sequence.judged_frames, auc_truth, auc_converted);
+  EXPECT_GE(sequence.judged_frames, 20);
+  EXPECT_GT(auc_truth, 0.6);  // the map means something at all
+  EXPECT_GT(auc_converted, auc_truth - 0.05);
 
   // Tuning aid: E2VINS_F2E_SWEEP=1 prints the figures over a grid of thresholds.
   if (std::getenv("E2VINS_F2E_SWEEP")) {

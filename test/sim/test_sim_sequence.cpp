@@ -5,6 +5,10 @@
 
 #include <cmath>
 
+#include <filesystem>
+
+#include "e2vins/common/config.h"
+#include "e2vins/sim/outputs.h"
 #include "e2vins/sim/sequence.h"
 
 namespace e2vins {
@@ -185,6 +189,31 @@ TEST(SimSequence, SameSeedSameOutputWhateverTheThreads) {
   }
   ASSERT_EQ(a.imu.size(), b.imu.size());
   for (size_t i = 0; i < a.imu.size(); ++i) EXPECT_EQ((a.imu[i].acc - b.imu[i].acc).norm(), 0.0);
+}
+
+TEST(SimSequence, WrittenConfigLoadsWithTheTrueCalibration) {
+  for (LayoutKind layout : {LayoutKind::kEcmd, LayoutKind::kViode}) {
+    SimOptions o = shortRun(DynamicLevel::kLow, MotionKind::kStreet, 0.1, true);
+    o.layout = layout;
+    const std::string dir =
+        (std::filesystem::temp_directory_path() / ("e2vins_sim_cfg_" + std::string(toString(layout)))).string();
+    SequenceGenerator gen(o);
+    OutputFiles files(dir, o.start_time);
+    files.close();
+    writeConfigFiles(dir, gen);
+    const Config c = loadConfig(dir + "/config/e2vins.yaml");
+    EXPECT_EQ(c.imu_topic, gen.layout().imu_topic);
+    EXPECT_EQ(c.image0_topic, gen.layout().image_topic);
+    EXPECT_EQ(c.event_topic, gen.layout().event_topic);
+    EXPECT_EQ(c.image_width, gen.layout().camera.width);
+    EXPECT_NEAR(c.acc_n, o.imu.acc_n, 1e-12);
+    ASSERT_EQ(c.cameras.size(), 1u);
+    EXPECT_LT((c.cameras[0].body_T_cam - gen.layout().body_T_cam.matrix()).norm(), 1e-9);
+    const Eigen::Vector2d px(100.5, 77.25);
+    EXPECT_LT((c.cameras[0].model->lift(px) - gen.camera()->lift(px)).norm(), 1e-9);
+    EXPECT_TRUE(c.unknown_keys.empty()) << c.unknown_keys.front();
+    std::filesystem::remove_all(dir);
+  }
 }
 
 }  // namespace

@@ -116,6 +116,11 @@ bool parseSimOptions(int argc, const char* const* argv, SimOptions* o, bool* hel
     if (!seen.count(required)) return fail(std::string("missing ") + required + " (" + simUsage() + ")");
   }
   o->events_config.seed = static_cast<unsigned>(o->seed * 2 + 1);
+  if (o->layout == LayoutKind::kViode) {
+    // 3.6x the pixels of a DAVIS346 at a finer footprint: a higher threshold
+    // keeps the VIODE-layout event stream (and bag) within a few Mev/s.
+    o->events_config.threshold_pos = o->events_config.threshold_neg = 0.5;
+  }
   return true;
 }
 

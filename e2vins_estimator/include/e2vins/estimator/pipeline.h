@@ -5,6 +5,7 @@
 #pragma once
 
 #include <deque>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -19,6 +20,7 @@
 namespace e2vins {
 
 class Estimator;
+struct FeatureWeightState;
 class EventFrontend;
 class FeatureTracker;
 class FeatureDynamicityTracker;
@@ -100,6 +102,11 @@ class Pipeline {
   FrameReport runEstimator(FeatureFrame frame, FrameReport report);
   void resetAll(const std::string& reason);
   void log(const std::string& line) { log_.push_back(line); }
+  // Step (b) of the alternating optimization; true: solve the states again.
+  bool updateFeatureWeights(const std::map<int64_t, double>& costs, std::map<int64_t, FeatureWeightState>* weights);
+  // Body-frame velocity and median feature depth for translation compensation.
+  bool motionHint(Eigen::Vector3d* body_velocity, double* median_depth) const;
+  std::vector<FeatureWeightRecord> weightRecords(const FeatureFrame& frame) const;
 
   Config config_;
   RunOutputs* outputs_;
@@ -113,6 +120,8 @@ class Pipeline {
   std::deque<PendingImage> pending_;
   double last_imu_t_ = -1.0, last_event_t_ = -1.0;
   bool events_given_up_ = false;
+  bool frame_has_events_ = false;
+  bool guard_logged_this_frame_ = false;
   PipelineStats stats_;
   std::vector<std::string> log_;
 };

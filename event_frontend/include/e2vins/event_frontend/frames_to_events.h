@@ -16,6 +16,14 @@
 
 namespace e2vins {
 
+// How the log intensity travels between two frames:
+//  kLinear: per-pixel straight line (cheap, V2E without slow motion); a moving
+//           edge then fades in place over the whole interval;
+//  kFlow:   dense optical flow (Farneback) between the frames; sub-samples
+//           blend both frames warped along it, so edges move across pixels
+//           as they did in the scene (V2E's slow-motion idea, without a network).
+enum class FrameInterpolation { kLinear, kFlow };
+
 class FramesToEvents {
  public:
   static constexpr int kDefaultSubsteps = 10;
@@ -28,7 +36,8 @@ class FramesToEvents {
   // sub-samples; capped at kMaxSubsteps.
   // Throws std::invalid_argument (one line) on a bad size, substeps or config.
   FramesToEvents(int width, int height, const EventSynthesisConfig& config,
-                 int substeps = kDefaultSubsteps, bool adaptive = true);
+                 int substeps = kDefaultSubsteps, bool adaptive = true,
+                 FrameInterpolation interpolation = FrameInterpolation::kLinear);
 
   // Adds the frame taken at time t (s): CV_8UC1/CV_8UC3 (BGR), CV_16UC1 or
   // CV_32FC1 in [0,1]. The first frame only sets the references. Events of
@@ -51,15 +60,17 @@ class FramesToEvents {
                                   std::string* error);
 
  private:
-  int substepsFor(const cv::Mat& next) const;
+  int substepsFor(const cv::Mat& next, const cv::Mat& flow) const;
 
   EventSynthesizer synthesizer_;
   int substeps_;
   bool adaptive_;
+  FrameInterpolation interpolation_;
   float min_threshold_;
   double t_prev_ = 0.0;
   int last_substeps_ = 0;
-  cv::Mat prev_;  // log intensity of the previous frame
+  cv::Mat prev_;       // log intensity of the previous frame
+  cv::Mat prev_grey_;  // its 8-bit grey, for the optical flow
 };
 
 struct EventChunk {

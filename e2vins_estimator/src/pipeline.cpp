@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <stdexcept>
 
+#include "e2vins/estimator/dynamicity_weights.h"
 #include "e2vins/estimator/estimator.h"
 #include "e2vins/event_frontend/event_frontend.h"
 #include "e2vins/event_frontend/feature_dynamicity.h"
@@ -11,6 +13,9 @@
 
 namespace e2vins {
 namespace {
+
+// Weight change below which re-solving the states would gain nothing.
+constexpr double kWeightChangeToResolve = 0.02;
 
 double millisecondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
@@ -28,12 +33,89 @@ Pipeline::Pipeline(const Config& config, RunOutputs* outputs, const PipelineOpti
       events_ = std::make_unique<EventFrontend>(config_);
   }
   feature_dynamicity_ = std::make_unique<FeatureDynamicityTracker>(config_.event_momentum);
-  estimator_ = std::make_unique<Estimator>(config_, options_.deterministic);
+  EstimatorOptions estimator_options;
+  estimator_options.deterministic = options_.deterministic;
+  estimator_ = std::make_unique<Estimator>(config_, estimator_options);
+  estimator_->setWeightUpdate([this](const std::map<int64_t, double>& costs,
+                                     std::map<int64_t, FeatureWeightState>* weights) {
+    return updateFeatureWeights(costs, weights);
+  });
+}
+
+bool Pipeline::updateFeatureWeights(const std::map<int64_t, double>& costs,
+                                    std::map<int64_t, FeatureWeightState>* weights) {
+  std::vector<int64_t> ids;
+  std::vector<FeatureWeightInput> inputs;
+  for (const auto& kv : costs) {
+    const FeatureWeightState& state = (*weights)[kv.first];
+    FeatureWeightInput input;
+    input.residual_cost = kv.second;
+    input.dynamicity = state.dynamicity;
+    input.has_event_evidence = frame_has_events_;
+    input.previous_weight = state.weight;
+    input.times_optimized = state.times_optimized;
+    ids.push_back(kv.first);
+    inputs.push_back(input);
+  }
+  const WeightUpdate update = updateWeights(inputs, weightPriorsFor(config_), config_.min_effective_features);
+  if (update.guard_fired && !guard_logged_this_frame_) {
+    guard_logged_this_frame_ = true;
+    log("weight guard: sum of weights below min_effective_features " +
+        std::to_string(config_.min_effective_features) + ", lambda_static raised to " +
+        std::to_string(update.lambda_static_used) + " for this window");
+  }
+  double largest_change = 0.0;
+  for (size_t i = 0; i < ids.size(); ++i) {
+    double& weight = (*weights)[ids[i]].weight;
+    largest_change = std::max(largest_change, std::abs(update.weights[i] - weight));
+    weight = update.weights[i];
+  }
+  // Another solve only pays when the weights moved.
+  return largest_change > kWeightChangeToResolve;
 }
 
 Pipeline::~Pipeline() = default;
 
-std::vector<Eigen::Vector3d> Pipeline::landmarks() const { return estimator_->landmarksWorld(); }
+std::vector<Eigen::Vector3d> Pipeline::landmarks() const {
+  std::vector<Eigen::Vector3d> points;
+  for (const auto& kv : estimator_->landmarks()) points.push_back(kv.second);
+  return points;
+}
+
+bool Pipeline::motionHint(Eigen::Vector3d* body_velocity, double* median_depth) const {
+  if (!estimator_->initialized()) return false;
+  const TimedPose pose = estimator_->latestPose();
+  *body_velocity = pose.q.conjugate() * estimator_->latestVelocity();
+  const Eigen::Matrix4d body_T_cam = estimator_->bodyTCam();
+  const Eigen::Quaterniond q_wc = pose.q * Eigen::Quaterniond(Eigen::Matrix3d(body_T_cam.topLeftCorner<3, 3>()));
+  const Eigen::Vector3d p_wc = pose.p + pose.q * body_T_cam.topRightCorner<3, 1>();
+  std::vector<double> depths;
+  for (const auto& kv : estimator_->landmarks()) {
+    const double depth = (q_wc.conjugate() * (kv.second - p_wc)).z();
+    if (depth > 0.1) depths.push_back(depth);
+  }
+  if (depths.size() < 5) return false;
+  std::nth_element(depths.begin(), depths.begin() + depths.size() / 2, depths.end());
+  *median_depth = depths[depths.size() / 2];
+  return true;
+}
+
+std::vector<FeatureWeightRecord> Pipeline::weightRecords(const FeatureFrame& frame) const {
+  std::vector<FeatureWeightRecord> records;
+  const auto& weights = estimator_->featureWeights();
+  for (const FeatureObservation& f : frame.features) {
+    if (f.camera != 0) continue;
+    FeatureWeightRecord record;
+    record.feature_id = f.id;
+    record.u = f.u;
+    record.v = f.v;
+    record.dynamicity = f.dynamicity;
+    const auto it = weights.find(f.id);
+    record.weight = it == weights.end() ? 1.0 : it->second.weight;
+    records.push_back(record);
+  }
+  return records;
+}
 
 bool Pipeline::eventsExpected() const { return events_ && !events_given_up_; }
 
@@ -150,10 +232,10 @@ FrameReport Pipeline::processImage(const PendingImage& image) {
   bool have_map = false;
   if (events_ && !events_given_up_) {
     const auto events_start = std::chrono::steady_clock::now();
-    events_->setGyroBias(estimator_->gyroBias());
+    events_->setGyroBias(estimator_->initialized() ? estimator_->latestGyroBias() : Eigen::Vector3d::Zero());
     Eigen::Vector3d body_velocity;
     double median_depth = 0.0;
-    if (estimator_->motionHint(&body_velocity, &median_depth)) events_->setMotionHint(body_velocity, median_depth);
+    if (motionHint(&body_velocity, &median_depth)) events_->setMotionHint(body_velocity, median_depth);
     else events_->clearMotionHint();
     event_result = events_->process(image.t);
     have_map = event_result.enough_events;
@@ -213,14 +295,15 @@ FrameReport Pipeline::processFeatures(FeatureFrame frame, const cv::Mat* dynamic
 }
 
 FrameReport Pipeline::runEstimator(FeatureFrame frame, FrameReport report) {
-  const bool frame_has_events = !report.dynamicity.empty();
-  const EstimatorFrameResult result = estimator_->processFrame(frame, frame_has_events);
+  frame_has_events_ = !report.dynamicity.empty();
+  guard_logged_this_frame_ = false;
+  const EstimatorResult result = estimator_->processFrame(frame);
   ++stats_.frames_processed;
   report.features = frame.features.size();
   report.initialized = result.initialized;
   report.timing.solve_ms = result.solve_ms;
   report.alternating_rounds = result.alternating_rounds;
-  report.weight_sum = result.weight_sum;
+  for (const auto& kv : estimator_->featureWeights()) report.weight_sum += kv.second.weight;
   if (!result.reset_reason.empty()) {
     report.reset_reason = result.reset_reason;
     ++stats_.resets;
@@ -231,7 +314,7 @@ FrameReport Pipeline::runEstimator(FeatureFrame frame, FrameReport report) {
     stats_.initialized = true;
     stats_.init_t = frame.t;
   }
-  if (result.initialized) {
+  if (result.pose_valid) {
     stats_.solve_ms.push_back(result.solve_ms);
     if (result.pose.p.allFinite() && result.pose.q.coeffs().allFinite()) {
       report.pose_valid = true;
@@ -241,7 +324,7 @@ FrameReport Pipeline::runEstimator(FeatureFrame frame, FrameReport report) {
     } else {
       ++stats_.dropped["pose_not_finite"];
     }
-    report.weights = estimator_->featureWeights(frame);
+    report.weights = weightRecords(frame);
     if (outputs_) outputs_->writeWeights(frame.t, report.weights);
   }
   return report;

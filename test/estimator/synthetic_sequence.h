@@ -1,0 +1,133 @@
+// Test helper: a synthetic VIO sequence — AnalyticMotion for the body, a
+// ring of landmarks around it seen by a forward-looking VIODE-like pinhole
+// camera (752x480, f = 376), noisy IMU (densities of the config) with
+// constant biases, and pixel noise.
+#pragma once
+
+#include <cmath>
+#include <memory>
+#include <random>
+#include <vector>
+
+#include <Eigen/SVD>
+
+#include "analytic_motion.h"
+#include "e2vins/common/config.h"
+#include "e2vins/common/types.h"
+
+namespace e2vins_test {
+
+struct SequenceSpec {
+  double imu_rate = 200.0;
+  int imu_per_frame = 20;     // 10 Hz frames
+  double pixel_sigma_px = 0.5;
+  bool imu_noise = true;
+  Eigen::Vector3d ba{0.05, -0.03, 0.02}, bg{0.01, -0.005, 0.008};
+  int num_landmarks = 800;
+  unsigned seed = 9;
+};
+
+class SyntheticSequence {
+ public:
+  explicit SyntheticSequence(const SequenceSpec& spec = {}) : spec_(spec), rng_(spec.seed) {
+    R_bc_ << 0, 0, 1, -1, 0, 0, 0, -1, 0;
+    e2vins::PinholeCamera::Params cam;
+    cam.width = 752;
+    cam.height = 480;
+    cam.fx = cam.fy = 376;
+    cam.cx = 376;
+    cam.cy = 240;
+    e2vins::CameraConfig cc;
+    cc.model = std::make_shared<e2vins::PinholeCamera>(cam);
+    cc.body_T_cam.block<3, 3>(0, 0) = R_bc_;
+    cc.body_T_cam.block<3, 1>(0, 3) = t_bc_;
+    config_.cameras = {cc};
+    config_.image_width = 752;
+    config_.image_height = 480;
+    config_.acc_n = 0.02;
+    config_.gyr_n = 0.002;
+    config_.acc_w = 1e-4;
+    config_.gyr_w = 1e-5;
+    config_.max_solver_time = 10.0;  // iterations bound the solve, not the clock
+    config_.max_num_iterations = 8;
+    config_.dynamicity_mode = e2vins::DynamicityMode::kOff;
+    std::mt19937 lm_rng(4);
+    std::uniform_real_distribution<double> ang(-M_PI, M_PI), rad(6.0, 12.0), z(-3.0, 3.0);
+    for (int k = 0; k < spec.num_landmarks; ++k) {
+      const double a = ang(lm_rng), r = rad(lm_rng);
+      landmarks_.emplace_back(r * std::cos(a), r * std::sin(a), z(lm_rng));
+    }
+  }
+
+  e2vins::Config& config() { return config_; }
+  const AnalyticMotion& motion() const { return motion_; }
+  double imuDt() const { return 1.0 / spec_.imu_rate; }
+  const SequenceSpec& spec() const { return spec_; }
+
+  e2vins::ImuSample imu(int k) {
+    const double t = k * imuDt();
+    e2vins::ImuSample m = spec_.imu_noise ? motion_.imu(t, spec_.ba, spec_.bg) : motion_.imu(t);
+    if (spec_.imu_noise) {
+      for (int i = 0; i < 3; ++i) {
+        m.acc[i] += unit_(rng_) * config_.acc_n / std::sqrt(imuDt());
+        m.gyr[i] += unit_(rng_) * config_.gyr_n / std::sqrt(imuDt());
+      }
+    }
+    return m;
+  }
+  bool isFrame(int k) const { return k % spec_.imu_per_frame == 0; }
+
+  e2vins::FeatureFrame frame(double t) {
+    const MotionState st = motion_.at(t);
+    const double sigma = spec_.pixel_sigma_px / 376.0;
+    e2vins::FeatureFrame f;
+    f.t = t;
+    for (size_t id = 0; id < landmarks_.size(); ++id) {
+      const Eigen::Vector3d P_b = st.q.conjugate() * (landmarks_[id] - st.p);
+      const Eigen::Vector3d P_c = R_bc_.transpose() * (P_b - t_bc_);
+      if (P_c.z() < 0.5) continue;
+      const double x = P_c.x() / P_c.z(), y = P_c.y() / P_c.z();
+      if (std::abs(x) > 0.95 || std::abs(y) > 0.6) continue;
+      e2vins::FeatureObservation o;
+      o.id = static_cast<int64_t>(id);
+      o.x = x + sigma * unit_(rng_);
+      o.y = y + sigma * unit_(rng_);
+      o.u = 376 * o.x + 376;
+      o.v = 376 * o.y + 240;
+      f.features.push_back(o);
+    }
+    return f;
+  }
+
+ private:
+  SequenceSpec spec_;
+  e2vins::Config config_;
+  AnalyticMotion motion_;
+  Eigen::Matrix3d R_bc_;
+  Eigen::Vector3d t_bc_{0.05, 0.0, 0.02};
+  std::vector<Eigen::Vector3d> landmarks_;
+  std::mt19937 rng_;
+  std::normal_distribution<double> unit_{0.0, 1.0};
+};
+
+// RMSE of positions after the best rigid (rotation + translation) alignment.
+inline double alignedRmse(const std::vector<Eigen::Vector3d>& est, const std::vector<Eigen::Vector3d>& gt) {
+  Eigen::Vector3d me = Eigen::Vector3d::Zero(), mg = Eigen::Vector3d::Zero();
+  for (size_t k = 0; k < est.size(); ++k) {
+    me += est[k];
+    mg += gt[k];
+  }
+  me /= est.size();
+  mg /= gt.size();
+  Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
+  for (size_t k = 0; k < est.size(); ++k) C += (gt[k] - mg) * (est[k] - me).transpose();
+  Eigen::JacobiSVD<Eigen::Matrix3d> svd(C, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
+  if ((svd.matrixU() * svd.matrixV().transpose()).determinant() < 0) D(2, 2) = -1;
+  const Eigen::Matrix3d R = svd.matrixU() * D * svd.matrixV().transpose();
+  double sum = 0;
+  for (size_t k = 0; k < est.size(); ++k) sum += (R * (est[k] - me) + mg - gt[k]).squaredNorm();
+  return std::sqrt(sum / est.size());
+}
+
+}  // namespace e2vins_test
