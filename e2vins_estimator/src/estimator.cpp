@@ -90,6 +90,16 @@ Estimator::Estimator(const Config& config, const EstimatorOptions& options)
 
 Estimator::~Estimator() = default;
 
+void Estimator::setWeightUpdate(WeightUpdateFn fn) {
+  if (!fn) {
+    weight_update_ = nullptr;
+    return;
+  }
+  weight_update_ = [fn](const WeightRound& round, std::map<int64_t, FeatureWeightState>* weights) {
+    return fn(round.residual_costs, weights);
+  };
+}
+
 double Estimator::focalLength() const {
   return config_.cameras.empty() || !config_.cameras[0].model ? 460.0
                                                               : config_.cameras[0].model->focalLength();
@@ -314,10 +324,14 @@ void Estimator::optimize(EstimatorResult* result) {
   double solve_ms = 0.0;
   int rounds = 0;
   for (int round = 0; round < max_rounds; ++round) {
-    solveOnce(&solve_ms, &result->features);
+    WeightRound info;
+    info.round = round;
+    solveOnce(&solve_ms, &result->features, &info);
     ++rounds;
     if (!weight_update_ || config_.dynamicity_mode == DynamicityMode::kOff) break;
-    if (!weight_update_(visualCosts(), &weights_)) break;
+    info.residual_costs = visualCosts();
+    const bool again = weight_update_(info, &weights_);
+    if (!again) break;
   }
   // n_i counts the frames in which feature i was optimized.
   for (auto& kv : features_.tracks())
@@ -327,7 +341,7 @@ void Estimator::optimize(EstimatorResult* result) {
   result->alternating_rounds = rounds;
 }
 
-void Estimator::solveOnce(double* solve_ms, int* num_features) {
+void Estimator::solveOnce(double* solve_ms, int* num_features, WeightRound* round) {
   ceres::Problem::Options po;
   po.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
@@ -391,13 +405,16 @@ void Estimator::solveOnce(double* solve_ms, int* num_features) {
   so.linear_solver_type = ceres::DENSE_SCHUR;
   so.trust_region_strategy_type = ceres::DOGLEG;
   so.max_num_iterations = config_.max_num_iterations;
-  so.max_solver_time_in_seconds = config_.max_solver_time;
+  // A wall-clock limit makes results depend on machine load: not when deterministic.
+  so.max_solver_time_in_seconds = options_.deterministic ? 1e6 : config_.max_solver_time;
   so.num_threads = options_.deterministic ? 1 : std::max(1, options_.num_threads);
   so.minimizer_progress_to_stdout = false;
   so.logging_type = ceres::SILENT;
   ceres::Solver::Summary summary;
   ceres::Solve(so, &problem, &summary);
   *solve_ms += summary.total_time_in_seconds * 1000.0;
+  round->initial_cost = summary.initial_cost;
+  round->final_cost = summary.final_cost;
   if (config_.estimate_td) td_ = td_block_[0];
   gaugeFix(p0, q0);
 }

@@ -1,0 +1,34 @@
+#!/bin/bash
+# Simulates a short ecmd-layout sequence (level none), runs the offline runner
+# in mode off, checks initialization, determinism and an ATE bound read from
+# tools/evaluate (SE(3)-aligned, % of path length).
+set -euo pipefail
+REPO=$1
+DEVEL=$2
+WORK=$(mktemp -d /tmp/e2vins_offline_e2e.XXXXXX)
+trap 'rm -rf "$WORK"' EXIT
+export E2VINS_SIM_BIN="$DEVEL/lib/e2vins/e2vins_sim"
+OFFLINE="$DEVEL/lib/e2vins/e2vins_offline"
+MAX_ATE_PERCENT=${MAX_ATE_PERCENT:-2.0}
+
+"$REPO/tools/e2vins_sim" --layout ecmd --level none --seed 3 --duration 12 --no-events --out "$WORK/seq" >/dev/null 2>&1
+for run in a b; do
+  "$OFFLINE" --config "$WORK/seq/config/e2vins.yaml" --bag "$WORK/seq/sequence.bag" --out "$WORK/run_$run" \
+    --mode off --deterministic --quiet
+done
+if ! cmp -s "$WORK/run_a/trajectory_tum.txt" "$WORK/run_b/trajectory_tum.txt"; then
+  echo "FAIL: --deterministic runs differ"; exit 1
+fi
+grep -q '"initialized": true' "$WORK/run_a/summary.json" || { echo "FAIL: not initialized"; cat "$WORK/run_a/summary.json"; exit 1; }
+init=$(sed -nE 's/.*"time_to_initialize_s": ([0-9.e+-]+).*/\1/p' "$WORK/run_a/summary.json")
+"$REPO/tools/evaluate" --out "$WORK/eval" --gt "$WORK/seq/groundtruth.txt" --no-plots "$WORK/run_a" >/dev/null
+ate=$("$REPO/.venv/bin/python" - "$WORK/eval/results.json" <<'PY'
+import json, sys
+runs = json.load(open(sys.argv[1]))["runs"]
+t = runs[0]["trajectory"]
+print("%.4f %.4f" % (t["ate"]["rmse"], t["ate_percent"]))
+PY
+)
+read -r ate_m ate_pct <<<"$ate"
+echo "offline e2e: initialized after ${init} s, ATE RMSE ${ate_m} m = ${ate_pct} % of the path (bound ${MAX_ATE_PERCENT} %)"
+awk -v a="$ate_pct" -v b="$MAX_ATE_PERCENT" 'BEGIN { exit !(a <= b) }' || { echo "FAIL: ATE above bound"; exit 1; }
