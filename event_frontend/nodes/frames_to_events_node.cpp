@@ -1,7 +1,8 @@
 // ROS adapter around e2vins::FramesToEvents: turns the config's image0_topic
 // into an EventArray topic in line with `rosbag play`. Private parameters:
 // ~config_file (required), ~message_type (dvs | dv_ros, default dvs),
-// ~substeps (default 10), ~packet_length (s, default 0.01).
+// ~substeps (default 10), ~packet_length (s, default 0.01),
+// ~interpolation (linear | flow, default linear).
 #include <memory>
 #include <string>
 
@@ -24,6 +25,7 @@ struct NodeOptions {
   EventMessageKind kind = EventMessageKind::kDvs;
   int substeps = FramesToEvents::kDefaultSubsteps;
   double packet_length = FramesToEvents::kDefaultPacketLength;
+  FrameInterpolation interpolation = FrameInterpolation::kLinear;
 };
 
 class FramesToEventsNode {
@@ -52,7 +54,7 @@ class FramesToEventsNode {
       // The first frame fixes the size; the synthesizer validates the config.
       try {
         converter_ = std::make_unique<FramesToEvents>(frame.cols, frame.rows, config_.event_synthesis,
-                                                      options_.substeps);
+                                                      options_.substeps, true, options_.interpolation);
       } catch (const std::invalid_argument& e) {
         ROS_FATAL("frames_to_events: %s", e.what());
         ros::shutdown();
@@ -116,6 +118,13 @@ int main(int argc, char** argv) {
   const std::string type = nh.param<std::string>("message_type", "dvs");
   if (!e2vins::parseEventMessageKind(type, &options.kind)) {
     ROS_FATAL("frames_to_events: ~message_type '%s' is not dvs or dv_ros", type.c_str());
+    return 1;
+  }
+  const std::string interpolation = nh.param<std::string>("interpolation", "linear");
+  if (interpolation == "flow") {
+    options.interpolation = e2vins::FrameInterpolation::kFlow;
+  } else if (interpolation != "linear") {
+    ROS_FATAL("frames_to_events: ~interpolation '%s' is not linear or flow", interpolation.c_str());
     return 1;
   }
   options.substeps = nh.param("substeps", options.substeps);

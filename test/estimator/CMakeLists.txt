@@ -2,7 +2,9 @@ if(TARGET e2vins_estimator)
   e2vins_add_gtest(test_imu_preintegration SOURCES test_imu_preintegration.cpp LIBS e2vins_estimator)
   e2vins_add_gtest(test_estimator_factors SOURCES test_factors.cpp LIBS e2vins_estimator)
   e2vins_add_gtest(test_marginalization SOURCES test_marginalization.cpp LIBS e2vins_estimator)
-endif()
-if(TARGET e2vins_estimator)
   e2vins_add_gtest(test_estimator SOURCES test_estimator.cpp LIBS e2vins_estimator)
+
+  # bench: bench_estimator
+  add_executable(bench_estimator bench_estimator.cpp)
+  target_link_libraries(bench_estimator e2vins_estimator)
 endif()

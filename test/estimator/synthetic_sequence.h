@@ -4,7 +4,9 @@
 // constant biases, and pixel noise.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
+#include <set>
 #include <memory>
 #include <random>
 #include <vector>
@@ -24,6 +26,7 @@ struct SequenceSpec {
   bool imu_noise = true;
   Eigen::Vector3d ba{0.05, -0.03, 0.02}, bg{0.01, -0.005, 0.008};
   int num_landmarks = 800;
+  int max_features = 0;       // > 0: at most this many per frame, tracked ones first (like KLT)
   unsigned seed = 9;
 };
 
@@ -96,6 +99,13 @@ class SyntheticSequence {
       o.v = 376 * o.y + 240;
       f.features.push_back(o);
     }
+    if (spec_.max_features > 0 && static_cast<int>(f.features.size()) > spec_.max_features) {
+      std::stable_partition(f.features.begin(), f.features.end(),
+                            [&](const e2vins::FeatureObservation& o) { return previous_.count(o.id) > 0; });
+      f.features.resize(spec_.max_features);
+    }
+    previous_.clear();
+    for (const auto& o : f.features) previous_.insert(o.id);
     return f;
   }
 
@@ -106,6 +116,7 @@ class SyntheticSequence {
   Eigen::Matrix3d R_bc_;
   Eigen::Vector3d t_bc_{0.05, 0.0, 0.02};
   std::vector<Eigen::Vector3d> landmarks_;
+  std::set<int64_t> previous_;
   std::mt19937 rng_;
   std::normal_distribution<double> unit_{0.0, 1.0};
 };

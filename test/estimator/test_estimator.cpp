@@ -181,9 +181,12 @@ TEST(Estimator, WeightUpdateHookRunsAlternatingRounds) {
   Estimator est(seq.config(), deterministic());
   int calls = 0;
   bool costs_sane = true;
-  est.setWeightUpdate([&](const std::map<int64_t, double>& costs, std::map<int64_t, FeatureWeightState>* w) {
+  est.setWeightUpdate([&](const WeightRound& round, std::map<int64_t, FeatureWeightState>* w) {
+    costs_sane &= round.round == calls % 3 && !round.residual_costs.empty();
+    costs_sane &= round.final_cost <= round.initial_cost;
+    for (const auto& kv : round.residual_costs)
+      costs_sane &= std::isfinite(kv.second) && kv.second >= 0 && w->count(kv.first);
     ++calls;
-    for (const auto& kv : costs) costs_sane &= std::isfinite(kv.second) && kv.second >= 0 && w->count(kv.first);
     return true;  // always ask for another round
   });
   const RunOutput out = run(seq, est, 3.0);
@@ -195,7 +198,7 @@ TEST(Estimator, WeightUpdateHookRunsAlternatingRounds) {
       ++solved;
       EXPECT_EQ(r.alternating_rounds, 3);
     }
-  EXPECT_EQ(calls, 2 * solved);  // the hook is not called after the last round
+  EXPECT_EQ(calls, 3 * solved);  // also after the last round
 }
 
 TEST(FeatureManager, TriangulatesExactObservations) {

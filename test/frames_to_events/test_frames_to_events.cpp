@@ -1,7 +1,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
+
+#include <opencv2/imgproc.hpp>
 
 #include "e2vins/event_frontend/frames_to_events.h"
 
@@ -87,6 +90,27 @@ void checkMovingEdge(bool dark_left) {
 
 TEST(FramesToEvents, MovingEdgeDarkeningGivesOffEventsOnItsPath) { checkMovingEdge(true); }
 TEST(FramesToEvents, MovingEdgeBrighteningGivesOnEventsOnItsPath) { checkMovingEdge(false); }
+
+// Flow mode on a shifted texture: events appear, polarity is balanced, and
+// the last sub-sample is the frame itself (nothing left pending).
+TEST(FramesToEvents, FlowInterpolationRunsOnMovingTexture) {
+  const int w = 160, h = 120;
+  cv::Mat texture(h, w + 40, CV_8UC1);
+  cv::RNG rng(5);
+  rng.fill(texture, cv::RNG::UNIFORM, 30, 230);
+  cv::GaussianBlur(texture, texture, cv::Size(9, 9), 2.5);
+  FramesToEvents f(w, h, quietConfig(0.15, 0.0), FramesToEvents::kDefaultSubsteps, true, FrameInterpolation::kFlow);
+  size_t total = 0, on = 0;
+  for (int k = 0; k <= 5; ++k) {
+    for (const Event& e : feed(&f, texture(cv::Rect(3 * k, 0, w, h)).clone(), 0.05 * k)) {
+      ++total;
+      on += e.polarity ? 1 : 0;
+    }
+  }
+  EXPECT_GT(total, static_cast<size_t>(w * h / 4));
+  EXPECT_NEAR(static_cast<double>(on) / total, 0.5, 0.1);
+  EXPECT_GE(f.lastSubsteps(), FramesToEvents::kDefaultSubsteps);
+}
 
 std::vector<Event> noisyRun(unsigned seed) {
   EventSynthesisConfig c;

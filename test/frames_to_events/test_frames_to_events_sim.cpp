@@ -121,16 +121,31 @@ Counts convert(const SequenceJudge& sequence, const EventSynthesisConfig& config
   return counts;
 }
 
-TEST(FramesToEventsSim, ConvertedEventsMatchSimulatorRateAndPolarity) {
-  sim::SimOptions options;
-  options.layout = sim::LayoutKind::kViode;
-  options.level = sim::DynamicLevel::kHigh;
-  options.seed = 1;
-  options.duration = 2.0;
-  options.threads = 1;
-  sim::SequenceGenerator generator(options);
-  SequenceJudge sequence(generator);
-  generator.run(&sequence);
+// One simulated sequence shared by the tests below (it takes most of the time).
+class FramesToEventsSim : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    options_.layout = sim::LayoutKind::kViode;
+    options_.level = sim::DynamicLevel::kHigh;
+    options_.seed = 1;
+    options_.duration = 2.0;
+    options_.threads = 1;
+    sim::SequenceGenerator generator(options_);
+    sequence_ = new SequenceJudge(generator);
+    generator.run(sequence_);
+  }
+  static void TearDownTestSuite() {
+    delete sequence_;
+    sequence_ = nullptr;
+  }
+  static sim::SimOptions options_;
+  static SequenceJudge* sequence_;
+};
+sim::SimOptions FramesToEventsSim::options_;
+SequenceJudge* FramesToEventsSim::sequence_ = nullptr;
+
+TEST_F(FramesToEventsSim, ConvertedEventsMatchSimulatorRateAndPolarity) {
+  const SequenceJudge& sequence = *sequence_;
   ASSERT_GE(sequence.frames.size(), 40u);
   ASSERT_GT(sequence.truth.events, 100000u);
 
@@ -143,29 +158,31 @@ TEST(FramesToEventsSim, ConvertedEventsMatchSimulatorRateAndPolarity) {
   EXPECT_LT(ratio, 1.5);
   EXPECT_NEAR(converted.onFraction(), sequence.truth.onFraction(), 0.1 * sequence.truth.onFraction());
 
+  // Tuning aid: E2VINS_F2E_SWEEP=1 prints the figures over a grid of thresholds.
+  if (std::getenv("E2VINS_F2E_SWEEP")) {
+    const EventSynthesisConfig& sim = options_.events_config;
+    std::printf("simulator thresholds %.3f/%.3f sigma %.3f refractory %g\n", sim.threshold_pos, sim.threshold_neg,
+                sim.threshold_sigma, sim.refractory_period);
+    for (double threshold : {0.18, 0.2, 0.22, 0.25, 0.3, 0.35}) {
+      EventSynthesisConfig c = defaults;
+      c.threshold_pos = c.threshold_neg = threshold;
+      const Counts k = convert(sequence, c);
+      std::printf("threshold %.2f: ratio %.3f ON %.3f\n", threshold,
+                  static_cast<double>(k.events) / sequence.truth.events, k.onFraction());
+    }
+  }
+}
+
+// The second bar: the dynamicity map from converted events scores
+// within 0.05 ROC AUC of the map from the simulator's events.
+TEST_F(FramesToEventsSim, DynamicityFromConvertedEventsScoresLikeFromTrueEvents) {
+  const SequenceJudge& sequence = *sequence_;
   const double auc_truth = sequence.auc_truth.auc(), auc_converted = sequence.auc_converted.auc();
   std::printf("dynamicity ROC AUC over %d frames: simulator events %.3f, converted events %.3f\n",
               sequence.judged_frames, auc_truth, auc_converted);
   EXPECT_GE(sequence.judged_frames, 20);
   EXPECT_GT(auc_truth, 0.6);  // the map means something at all
   EXPECT_GT(auc_converted, auc_truth - 0.05);
-
-  // Tuning aid: E2VINS_F2E_SWEEP=1 prints the figures over a grid of thresholds.
-  if (std::getenv("E2VINS_F2E_SWEEP")) {
-    const EventSynthesisConfig& sim = options.events_config;
-    std::printf("simulator thresholds %.3f/%.3f sigma %.3f refractory %g\n", sim.threshold_pos, sim.threshold_neg,
-                sim.threshold_sigma, sim.refractory_period);
-    for (double threshold : {0.18, 0.2, 0.22, 0.25, 0.3, 0.35}) {
-      for (double refractory : {1e-4, 5e-4}) {
-        EventSynthesisConfig c = defaults;
-        c.threshold_pos = c.threshold_neg = threshold;
-        c.refractory_period = refractory;
-        const Counts k = convert(sequence, c);
-        std::printf("threshold %.2f refractory %g: ratio %.3f ON %.3f\n", threshold, refractory,
-                    static_cast<double>(k.events) / sequence.truth.events, k.onFraction());
-      }
-    }
-  }
 }
 
 }  // namespace

@@ -24,18 +24,20 @@ namespace {
 
 constexpr const char* kUsage =
     "usage: add_events_to_bag --bag IN.bag --out OUT.bag --image-topic T --events-topic E\n"
-    "                         [--config C.yaml] [--type dvs|dv_ros] [--substeps N] [--quiet]\n"
+    "                         [--config C.yaml] [--type dvs|dv_ros] [--substeps N] [--flow] [--quiet]\n"
     "  Copies IN to OUT and adds events converted from the frames on T as E.\n"
     "  --config: synth_* keys set the event model (defaults otherwise); its image0_topic and\n"
     "            event_topic stand in for --image-topic / --events-topic when those are not given.\n"
     "  --type: dvs_msgs/EventArray (default) or dv_ros_msgs/EventArray.\n"
-    "  --substeps: log-intensity sub-samples per frame interval (default 10, more where needed).";
+    "  --substeps: log-intensity sub-samples per frame interval (default 10, more where needed).\n"
+    "  --flow: interpolate along dense optical flow instead of per pixel (slower).";
 
 struct ToolOptions {
   std::string bag, out, image_topic, events_topic, config;
   EventMessageKind kind = EventMessageKind::kDvs;
   int substeps = FramesToEvents::kDefaultSubsteps;
   bool quiet = false;
+  FrameInterpolation interpolation = FrameInterpolation::kLinear;
 };
 
 bool parseArgs(int argc, char** argv, ToolOptions* o, bool* help, std::string* error) {
@@ -47,6 +49,10 @@ bool parseArgs(int argc, char** argv, ToolOptions* o, bool* help, std::string* e
     }
     if (arg == "--quiet") {
       o->quiet = true;
+      continue;
+    }
+    if (arg == "--flow") {
+      o->interpolation = FrameInterpolation::kFlow;
       continue;
     }
     if (i + 1 >= argc) {
@@ -159,7 +165,8 @@ int run(const ToolOptions& o, const EventSynthesisConfig& synthesis) {
       error = "message is not a sensor_msgs/Image";
     } else if (imageMessageToFrame(msg, &frame, &error) && !converter) {
       try {
-        converter = std::make_unique<FramesToEvents>(frame.cols, frame.rows, synthesis, o.substeps);
+        converter = std::make_unique<FramesToEvents>(frame.cols, frame.rows, synthesis, o.substeps, true,
+                                                     o.interpolation);
       } catch (const std::invalid_argument& e) {
         std::fprintf(stderr, "\nadd_events_to_bag: %s\n", e.what());
         return 1;

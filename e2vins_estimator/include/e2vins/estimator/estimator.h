@@ -57,9 +57,23 @@ struct EstimatorResult {
   std::string init_message;     // why initialization failed this frame, if tried
 };
 
-// Called after each solve with per-feature visual cost S_i = Σ_j rho(|r_ij|^2)
-// (unweighted, states fixed); may change the weights; returns true to solve
-// again with them. The estimator stops after config.alternating_max_iter rounds.
+// What the weight update sees after each solve of a frame.
+struct WeightRound {
+  int round = 0;                 // 0-based solve index within this frame
+  double initial_cost = 0.0;     // Ceres cost before / after this solve
+  double final_cost = 0.0;
+  // Per feature in the solve: S_i = Σ_j rho(|r_ij|^2) of its unweighted
+  // reprojection residuals at the solved states.
+  std::map<int64_t, double> residual_costs;
+};
+
+// Called after every solve of a frame (also after the last allowed one, so
+// the weights always reflect the newest states); may change the weights and
+// returns true to solve again with them. At most config.alternating_max_iter
+// solves per frame; never called in dynamicity mode off.
+using WeightRoundFn =
+    std::function<bool(const WeightRound& round, std::map<int64_t, FeatureWeightState>* weights)>;
+// The same with only the per-feature costs S_i.
 using WeightUpdateFn = std::function<bool(const std::map<int64_t, double>& residual_costs,
                                           std::map<int64_t, FeatureWeightState>* weights)>;
 
@@ -74,7 +88,8 @@ class Estimator {
   // A feature frame; the IMU up to frame.t + td should already be added.
   EstimatorResult processFrame(const FeatureFrame& frame);
 
-  void setWeightUpdate(WeightUpdateFn fn) { weight_update_ = std::move(fn); }
+  void setWeightUpdate(WeightRoundFn fn) { weight_update_ = std::move(fn); }
+  void setWeightUpdate(WeightUpdateFn fn);
   std::map<int64_t, FeatureWeightState>& featureWeights() { return weights_; }
   const std::map<int64_t, FeatureWeightState>& featureWeights() const { return weights_; }
 
@@ -102,7 +117,7 @@ class Estimator {
   ImuSample interpolateImu(double t) const;
   bool tryInitialize(std::string* message);
   void optimize(EstimatorResult* result);
-  void solveOnce(double* solve_ms, int* num_features);
+  void solveOnce(double* solve_ms, int* num_features, WeightRound* round);
   void propagateLatest(const ImuSample& sample);
   double focalLength() const;
   std::map<int64_t, double> visualCosts();
@@ -117,7 +132,7 @@ class Estimator {
   EstimatorOptions options_;
   ImuNoise noise_;
   std::unique_ptr<ceres::LossFunction> robust_loss_;
-  WeightUpdateFn weight_update_;
+  WeightRoundFn weight_update_;
 
   // Window state: slots 0..frame_count_ are filled.
   std::vector<Slot> slots_;
