@@ -23,7 +23,7 @@ all: build
 
 # Installs only what is missing; silent when everything is there.
 deps:
-	@missing=$$(dpkg-query -W -f='$${Package} $${Status}\n' $(APT_PACKAGES) 2>/dev/null \
+	@missing=$$({ dpkg-query -W -f='$${Package} $${Status}\n' $(APT_PACKAGES) 2>/dev/null || true; } \
 	    | awk '$$4 == "installed" {print $$1}' | sort | comm -13 - <(printf '%s\n' $(APT_PACKAGES) | sort)); \
 	if [ -n "$$missing" ]; then \
 	  echo "deps: installing" $$missing; \
