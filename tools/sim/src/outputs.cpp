@@ -115,7 +115,6 @@ void writeConfigFiles(const std::string& out_dir, const SequenceGenerator& g) {
   std::ofstream y(dir / "e2vins.yaml");
   if (!y) throw std::runtime_error((dir / "e2vins.yaml").string() + ": cannot open for writing");
   const std::string output = (fs::absolute(fs::path(out_dir)) / "output").lexically_normal().string() + "/";
-  const EventSynthesisConfig& e = o.events_config;
   y << "%YAML:1.0\n"
     << "# e2vins_sim " << toString(l.kind) << " / " << toString(o.level) << " / seed " << o.seed
     << ": true intrinsics, extrinsic and IMU noise of this sequence.\n\n"
@@ -142,12 +141,8 @@ void writeConfigFiles(const std::string& out_dir, const SequenceGenerator& g) {
     << "lambda_static: 2.0\nlambda_event: 1.0\nlambda_momentum: 0.2\n"
     << "alternating_max_iter: 3\nalternating_converge: 0.9\n"
     << "margin_weight_thresh: 0.1\nmin_effective_features: 20\n\n"
-    << "# event synthesis used by the simulator (frames-to-events converter defaults)\n"
-    << "synth_threshold_pos: " << num(e.threshold_pos) << "\nsynth_threshold_neg: " << num(e.threshold_neg)
-    << "\nsynth_threshold_sigma: " << num(e.threshold_sigma)
-    << "\nsynth_refractory_period: " << num(e.refractory_period)
-    << "\nsynth_shot_noise_rate: " << num(e.shot_noise_rate) << "\nsynth_leak_rate: " << num(e.leak_rate)
-    << "\nsynth_seed: " << e.seed << "\n";
+    << "# The frames-to-events converter (synth_* keys) keeps its defaults; the\n"
+    << "# simulator's own event parameters are recorded in meta.json.\n";
   if (!y) throw std::runtime_error((dir / "e2vins.yaml").string() + ": write failed");
 }
 

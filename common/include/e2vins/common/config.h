@@ -23,10 +23,10 @@ bool parseDynamicityMode(const std::string& text, DynamicityMode* mode);
 
 // Frames-to-events converter parameters (V2E-like), with sensible defaults.
 struct EventSynthesisConfig {
-  double threshold_pos = 0.2;      // log-intensity contrast threshold, ON
-  double threshold_neg = 0.2;      // OFF
+  double threshold_pos = 0.22;     // log-intensity contrast threshold, ON
+  double threshold_neg = 0.22;     // OFF
   double threshold_sigma = 0.03;   // per-pixel spread of the thresholds
-  double refractory_period = 1e-4; // s
+  double refractory_period = 5e-4; // s
   double shot_noise_rate = 0.1;    // Hz per pixel
   double leak_rate = 0.05;         // Hz per pixel
   double log_eps = 1e-3;           // added to intensity in [0,1] before the log
