@@ -3,6 +3,7 @@
 // cloud and the feature-weights image out; files into output_path.
 #include <deque>
 #include <memory>
+#include <stdexcept>
 #include <string>
 
 #include <cv_bridge/cv_bridge.h>
@@ -17,6 +18,7 @@
 #include <tf2_ros/transform_broadcaster.h>
 
 #include "feature_msg.h"
+#include "image_msg_check.h"
 #include "e2vins/common/config.h"
 #include "e2vins/estimator/pipeline.h"
 #include "e2vins/feature_tracker/grayscale.h"
@@ -31,16 +33,20 @@ constexpr double kWarnPeriod = 5.0;
 
 class EstimatorNode {
  public:
-  EstimatorNode(ros::NodeHandle& nh, const Config& config, std::unique_ptr<RunOutputs> outputs)
+  // Outputs and the ~feature / ~dynamicity inputs are private names; the
+  // config's IMU and image topics resolve like any ROS name (relative ones
+  // in the node's namespace, not under ~).
+  EstimatorNode(ros::NodeHandle& nh, ros::NodeHandle& pnh, const Config& config,
+                std::unique_ptr<RunOutputs> outputs)
       : config_(config), outputs_(std::move(outputs)), pipeline_(config, outputs_.get(), backHalfOptions()) {
-    odometry_pub_ = nh.advertise<nav_msgs::Odometry>("odometry", 100);
-    path_pub_ = nh.advertise<nav_msgs::Path>("path", 10);
-    cloud_pub_ = nh.advertise<sensor_msgs::PointCloud>("point_cloud", 10);
-    weights_pub_ = nh.advertise<sensor_msgs::Image>("feature_weights", 10);
+    odometry_pub_ = pnh.advertise<nav_msgs::Odometry>("odometry", 100);
+    path_pub_ = pnh.advertise<nav_msgs::Path>("path", 10);
+    cloud_pub_ = pnh.advertise<sensor_msgs::PointCloud>("point_cloud", 10);
+    weights_pub_ = pnh.advertise<sensor_msgs::Image>("feature_weights", 10);
     imu_sub_ = nh.subscribe(config.imu_topic, 2000, &EstimatorNode::onImu, this, ros::TransportHints().tcpNoDelay());
-    feature_sub_ = nh.subscribe("feature", 100, &EstimatorNode::onFeatures, this);
+    feature_sub_ = pnh.subscribe("feature", 100, &EstimatorNode::onFeatures, this);
     if (config.hasEvents() && config.dynamicity_mode == DynamicityMode::kEvents)
-      map_sub_ = nh.subscribe("dynamicity", 30, &EstimatorNode::onDynamicity, this);
+      map_sub_ = pnh.subscribe("dynamicity", 30, &EstimatorNode::onDynamicity, this);
     image_sub_ = nh.subscribe(config.image0_topic, 10, &EstimatorNode::onImage, this);
     path_.header.frame_id = "world";
     ROS_INFO("e2vins_estimator: mode %s, imu %s, writing to %s", toString(config.dynamicity_mode),
@@ -74,7 +80,7 @@ class EstimatorNode {
       ROS_WARN_THROTTLE(kWarnPeriod, "e2vins_estimator: %s (dropped)", error.c_str());
       return;
     }
-    pending_.push_back(std::move(frame));
+    pending_.push_back({std::move(frame), msg->header.stamp});
     processReady();
   }
 
@@ -86,14 +92,27 @@ class EstimatorNode {
                         msg->width, msg->height, msg->encoding.c_str(), config_.image_width, config_.image_height);
       return;
     }
+    std::string buffer_error;
     cv::Mat map;
-    cv_bridge::toCvShare(msg)->image.convertTo(map, CV_32F, 1.0 / 65535.0);
+    try {
+      if (!image_msg::bufferIsConsistent(*msg, &buffer_error)) throw std::runtime_error(buffer_error);
+      cv_bridge::toCvShare(msg)->image.convertTo(map, CV_32F, 1.0 / 65535.0);
+    } catch (const std::exception& e) {
+      pipeline_.countDrop("dynamicity_unreadable");
+      ROS_WARN_THROTTLE(kWarnPeriod, "e2vins_estimator: dynamicity map dropped: %s", e.what());
+      return;
+    }
     maps_.push_back({msg->header.stamp.toSec(), map});
     while (maps_.size() > 30) maps_.pop_front();
     processReady();
   }
 
+  // Only the backdrop of the feature-weights image: decoded only while
+  // somebody watches that image.
   void onImage(const sensor_msgs::ImageConstPtr& msg) {
+    if (weights_pub_.getNumSubscribers() == 0) return;
+    std::string buffer_error;
+    if (!image_msg::bufferIsConsistent(*msg, &buffer_error)) return;
     try {
       images_.push_back({msg->header.stamp.toSec(), toGrayscale(msg->encoding, cv_bridge::toCvShare(msg)->image).clone()});
     } catch (const std::exception&) {
@@ -110,20 +129,22 @@ class EstimatorNode {
 
   void processReady() {
     while (!pending_.empty()) {
-      const FeatureFrame& frame = pending_.front();
+      const FeatureFrame& frame = pending_.front().frame;
       if (last_imu_t_ < frame.t) return;  // IMU must reach the frame first
       const cv::Mat* map = map_sub_ ? mapFor(frame.t) : nullptr;
       if (map_sub_ && !map && last_imu_t_ - frame.t < kMaxMapWait) return;
+      const ros::Time stamp = pending_.front().stamp;
       FrameReport report = pipeline_.processFeatures(frame, map);
       pending_.pop_front();
       for (const std::string& line : pipeline_.takeLog()) ROS_WARN("e2vins_estimator: %s", line.c_str());
-      publish(report);
+      publish(report, stamp);
     }
   }
 
-  void publish(const FrameReport& report) {
+  // `stamp` is the feature message's own stamp: outputs carry the frame's
+  // exact time (report.t went through double seconds).
+  void publish(const FrameReport& report, const ros::Time& stamp) {
     if (!report.pose_valid) return;
-    const ros::Time stamp(report.t);
     nav_msgs::Odometry odometry;
     odometry.header.stamp = stamp;
     odometry.header.frame_id = "world";
@@ -190,7 +211,11 @@ class EstimatorNode {
   ros::Publisher odometry_pub_, path_pub_, cloud_pub_, weights_pub_;
   ros::Subscriber imu_sub_, feature_sub_, map_sub_, image_sub_;
   tf2_ros::TransformBroadcaster tf_broadcaster_;
-  std::deque<FeatureFrame> pending_;
+  struct PendingFrame {
+    FeatureFrame frame;
+    ros::Time stamp;
+  };
+  std::deque<PendingFrame> pending_;
   std::deque<TimedMap> maps_, images_;
   nav_msgs::Path path_;
   double last_imu_t_ = -1.0;
@@ -202,9 +227,9 @@ class EstimatorNode {
 
 int main(int argc, char** argv) {
   ros::init(argc, argv, "e2vins_estimator");
-  ros::NodeHandle nh("~");
+  ros::NodeHandle nh, pnh("~");
   std::string config_file;
-  if (!nh.getParam("config_file", config_file)) {
+  if (!pnh.getParam("config_file", config_file) || config_file.empty()) {
     ROS_FATAL("e2vins_estimator: private parameter ~config_file is not set");
     return 1;
   }
@@ -214,10 +239,13 @@ int main(int argc, char** argv) {
   } catch (const e2vins::ConfigError& e) {
     ROS_FATAL("%s", e.what());
     return 1;
+  } catch (const std::exception& e) {
+    ROS_FATAL("%s: %s", config_file.c_str(), e.what());
+    return 1;
   }
   for (const std::string& warning : config.warnings) ROS_WARN("e2vins_estimator: %s", warning.c_str());
   std::string mode;
-  if (nh.getParam("mode", mode) && !e2vins::parseDynamicityMode(mode, &config.dynamicity_mode)) {
+  if (pnh.getParam("mode", mode) && !e2vins::parseDynamicityMode(mode, &config.dynamicity_mode)) {
     ROS_FATAL("e2vins_estimator: ~mode: expected off, residual or events, got '%s'", mode.c_str());
     return 1;
   }
@@ -228,7 +256,12 @@ int main(int argc, char** argv) {
     ROS_FATAL("e2vins_estimator: %s", e.what());
     return 1;
   }
-  e2vins::EstimatorNode node(nh, config, std::move(outputs));
-  ros::spin();
+  try {
+    e2vins::EstimatorNode node(nh, pnh, config, std::move(outputs));
+    ros::spin();
+  } catch (const std::exception& e) {  // e.g. a config the pipeline cannot run
+    ROS_FATAL("e2vins_estimator: %s", e.what());
+    return 1;
+  }
   return 0;
 }

@@ -246,8 +246,18 @@ int main(int argc, char** argv) {
       }
       const double t = image->header.stamp.toSec();
       if (!options.events_txt.empty()) feedTextEventsUntil(t);
+      // cv_bridge wraps the buffer without checking its length.
+      if (static_cast<uint64_t>(image->step) * image->height > image->data.size() || image->step == 0) {
+        pipeline.countDrop("image_truncated");
+        if (log_lines++ < 20)
+          std::cerr << "e2vins_offline: image dropped: " << image->data.size() << " bytes, step " << image->step
+                    << " x height " << image->height << " needs more\n";
+        continue;
+      }
       cv::Mat gray;
       try {
+        // Our own check first: cv_bridge's message for an unknown encoding names no alternatives.
+        if (!e2vins::isSupportedEncoding(image->encoding)) e2vins::toGrayscale(image->encoding, cv::Mat());
         const cv_bridge::CvImageConstPtr cv_image = cv_bridge::toCvShare(image);
         gray = e2vins::toGrayscale(image->encoding, cv_image->image);
       } catch (const std::exception& e) {
@@ -302,6 +312,7 @@ int main(int argc, char** argv) {
   e2vins::JsonObject dropped;
   for (const auto& kv : stats.dropped) dropped.set(kv.first, static_cast<int64_t>(kv.second));
   summary.set("dropped", dropped);
+  summary.setBool("events_absent", stats.events_absent);
   summary.set("median_solve_ms", median(stats.solve_ms));
   summary.set("data_duration_s", data_seconds);
   summary.set("wall_time_s", wall);

@@ -28,10 +28,10 @@ std::vector<uint8_t> rawBytes(const topic_tools::ShapeShifter& msg) {
   return bytes;
 }
 
-sensor_msgs::Image toImage(const cv::Mat& map, bool sixteen_bit, double scale, double t,
+sensor_msgs::Image toImage(const cv::Mat& map, bool sixteen_bit, double scale, const ros::Time& stamp,
                            const std::string& frame_id) {
   sensor_msgs::Image img;
-  img.header.stamp = ros::Time(t);
+  img.header.stamp = stamp;
   img.header.frame_id = frame_id;
   img.height = static_cast<uint32_t>(map.rows);
   img.width = static_cast<uint32_t>(map.cols);
@@ -59,10 +59,12 @@ sensor_msgs::Image toImage(const cv::Mat& map, bool sixteen_bit, double scale, d
 
 class EventFrontendNode {
  public:
-  EventFrontendNode(ros::NodeHandle& nh, const Config& config)
+  // Outputs go under the node's private namespace; the config's input topics
+  // resolve like any ROS name (relative ones in the node's namespace).
+  EventFrontendNode(ros::NodeHandle& nh, ros::NodeHandle& pnh, const Config& config)
       : config_(config), frontend_(config) {
-    count_pub_ = nh.advertise<sensor_msgs::Image>("event_count", 5);
-    dyn_pub_ = nh.advertise<sensor_msgs::Image>("dynamicity", 5);
+    count_pub_ = pnh.advertise<sensor_msgs::Image>("event_count", 5);
+    dyn_pub_ = pnh.advertise<sensor_msgs::Image>("dynamicity", 5);
     event_sub_ = nh.subscribe(config.event_topic, 100, &EventFrontendNode::onEvents, this);
     imu_sub_ = nh.subscribe(config.imu_topic, 2000, &EventFrontendNode::onImu, this,
                             ros::TransportHints().tcpNoDelay());
@@ -115,7 +117,8 @@ class EventFrontendNode {
     uint32_t sec = 0, nsec = 0;
     std::memcpy(&sec, bytes.data() + 4, 4);
     std::memcpy(&nsec, bytes.data() + 8, 4);
-    const double t = ros::Time(sec, nsec).toSec();
+    if (nsec >= 1000000000u) return;  // not a header stamp
+    const ros::Time stamp(sec, nsec);
     if (!events_seen_) {
       if (first_frame_wall_ == 0.0) first_frame_wall_ = ros::WallTime::now().toSec();
       if (!warned_no_events_ && ros::WallTime::now().toSec() - first_frame_wall_ > 5.0) {
@@ -125,7 +128,13 @@ class EventFrontendNode {
       }
       return;
     }
-    pending_.push_back(t);
+    if (!last_frame_stamp_.isZero() && stamp <= last_frame_stamp_) {
+      ROS_WARN_THROTTLE(5.0, "%s: frame at %.6f not after %.6f, skipped", config_.image0_topic.c_str(),
+                        stamp.toSec(), last_frame_stamp_.toSec());
+      return;
+    }
+    last_frame_stamp_ = stamp;
+    pending_.push_back(stamp);
     processReadyFrames();
   }
 
@@ -133,7 +142,8 @@ class EventFrontendNode {
   // or when later frames queue up behind it (a stalled stream).
   void processReadyFrames() {
     while (!pending_.empty()) {
-      const double t = pending_.front();
+      const ros::Time stamp = pending_.front();
+      const double t = stamp.toSec();
       const bool lagging = pending_.size() > 3;
       const bool imu_ready = frontend_.gyro().newestTime() >= t;
       const bool events_ready = frontend_.buffer().newestTime() >= t;
@@ -141,24 +151,27 @@ class EventFrontendNode {
       pending_.pop_front();
       const EventFrontendResult r = frontend_.process(t);
       if (!r.enough_events) continue;
-      publish(r);
+      publish(r, stamp);
     }
   }
 
-  void publish(const EventFrontendResult& r) {
+  // Stamped with the frame's own header stamp, so that consumers can match
+  // it exactly (a round trip through double seconds is off by ~100 ns).
+  void publish(const EventFrontendResult& r, const ros::Time& stamp) {
     // Count scaled so that a few times the mean count of pixels with events is white.
     const cv::Scalar mean_count = cv::mean(r.count, r.count > 0.0f);
     const double scale = 255.0 / std::max(1.0, 4.0 * mean_count[0]);
     if (count_pub_.getNumSubscribers() > 0)
-      count_pub_.publish(toImage(r.count, false, scale, r.t, frame_id_));
-    dyn_pub_.publish(toImage(r.dynamicity, true, 65535.0, r.t, frame_id_));
+      count_pub_.publish(toImage(r.count, false, scale, stamp, frame_id_));
+    dyn_pub_.publish(toImage(r.dynamicity, true, 65535.0, stamp, frame_id_));
   }
 
   const Config& config_;
   EventFrontend frontend_;
   ros::Publisher count_pub_, dyn_pub_;
   ros::Subscriber event_sub_, imu_sub_, image_sub_;
-  std::deque<double> pending_;
+  std::deque<ros::Time> pending_;
+  ros::Time last_frame_stamp_;
   std::string frame_id_ = "event_camera";
   bool type_checked_ = false, refused_ = false, events_seen_ = false, warned_no_events_ = false;
   double first_frame_wall_ = 0.0;
@@ -182,6 +195,9 @@ int main(int argc, char** argv) {
   } catch (const e2vins::ConfigError& e) {
     ROS_FATAL("%s", e.what());
     return 1;
+  } catch (const std::exception& e) {
+    ROS_FATAL("%s: %s", config_file.c_str(), e.what());
+    return 1;
   }
   for (const std::string& key : config.unknown_keys)
     ROS_WARN("%s: unknown key %s", config.source_file.c_str(), key.c_str());
@@ -193,8 +209,7 @@ int main(int argc, char** argv) {
     return 0;
   }
   try {
-    ros::NodeHandle out("~");
-    e2vins::EventFrontendNode node(out, config);
+    e2vins::EventFrontendNode node(nh, pnh, config);
     ros::spin();
   } catch (const std::exception& e) {
     ROS_FATAL("event_frontend: %s", e.what());

@@ -13,6 +13,7 @@
 #include "e2vins/feature_tracker/feature_tracker.h"
 #include "e2vins/feature_tracker/grayscale.h"
 #include "feature_msg.h"
+#include "image_msg_check.h"
 
 namespace e2vins {
 namespace {
@@ -26,12 +27,15 @@ constexpr double kWarnPeriod = 5.0;            // s between repeated warnings
 
 class FeatureTrackerNode {
  public:
-  FeatureTrackerNode(ros::NodeHandle& nh, const Config& config)
+  // Outputs and the dynamicity input live under the private namespace; the
+  // config's image topic resolves like any ROS name (relative ones in the
+  // node's namespace, not under ~).
+  FeatureTrackerNode(ros::NodeHandle& nh, ros::NodeHandle& pnh, const Config& config)
       : config_(config), tracker_(config, 0) {
-    feature_pub_ = nh.advertise<sensor_msgs::PointCloud>("feature", 100);
-    if (config.show_track) track_pub_ = nh.advertise<sensor_msgs::Image>("feature_img", 10);
+    feature_pub_ = pnh.advertise<sensor_msgs::PointCloud>("feature", 100);
+    if (config.show_track) track_pub_ = pnh.advertise<sensor_msgs::Image>("feature_img", 10);
     image_sub_ = nh.subscribe(config.image0_topic, 100, &FeatureTrackerNode::onImage, this);
-    dyn_sub_ = nh.subscribe("dynamicity", 30, &FeatureTrackerNode::onDynamicity, this);
+    dyn_sub_ = pnh.subscribe("dynamicity", 30, &FeatureTrackerNode::onDynamicity, this);
     ROS_INFO("feature_tracker: tracking %s (%dx%d), max_cnt %d, min_dist %d, freq %.1f Hz",
              config.image0_topic.c_str(), tracker_.imageWidth(), tracker_.imageHeight(),
              config.max_cnt, config.min_dist, config.freq);
@@ -63,6 +67,13 @@ class FeatureTrackerNode {
                         dropped_wrong_size_);
       return;
     }
+    std::string buffer_error;
+    if (!image_msg::bufferIsConsistent(*msg, &buffer_error)) {
+      ++dropped_bad_encoding_;
+      ROS_WARN_THROTTLE(kWarnPeriod, "feature_tracker: %s, dropped (%zu so far)", buffer_error.c_str(),
+                        dropped_bad_encoding_);
+      return;
+    }
     cv::Mat gray;
     try {
       // Our own check first: it names the encodings we do read.
@@ -87,6 +98,13 @@ class FeatureTrackerNode {
       ROS_WARN_THROTTLE(kWarnPeriod, "feature_tracker: dynamicity map must be mono16 %dx%d, got %s %ux%u, dropped (%zu so far)",
                         tracker_.imageWidth(), tracker_.imageHeight(), msg->encoding.c_str(),
                         msg->width, msg->height, dropped_bad_maps_);
+      return;
+    }
+    std::string buffer_error;
+    if (!image_msg::bufferIsConsistent(*msg, &buffer_error)) {
+      ++dropped_bad_maps_;
+      ROS_WARN_THROTTLE(kWarnPeriod, "feature_tracker: dynamicity map: %s, dropped (%zu so far)",
+                        buffer_error.c_str(), dropped_bad_maps_);
       return;
     }
     DynamicityMap entry{msg->header.stamp, {}};
@@ -169,9 +187,9 @@ class FeatureTrackerNode {
 
 int main(int argc, char** argv) {
   ros::init(argc, argv, "feature_tracker");
-  ros::NodeHandle nh("~");
+  ros::NodeHandle nh, pnh("~");
   std::string config_file;
-  if (!nh.getParam("config_file", config_file) || config_file.empty()) {
+  if (!pnh.getParam("config_file", config_file) || config_file.empty()) {
     ROS_FATAL("feature_tracker: private parameter ~config_file is not set");
     return 1;
   }
@@ -190,9 +208,9 @@ int main(int argc, char** argv) {
   }
   for (const std::string& w : config.warnings) ROS_WARN("%s", w.c_str());
   try {
-    e2vins::FeatureTrackerNode node(nh, config);
+    e2vins::FeatureTrackerNode node(nh, pnh, config);
     ros::spin();
-  } catch (const std::invalid_argument& e) {
+  } catch (const std::exception& e) {
     ROS_FATAL("%s", e.what());
     return 1;
   }

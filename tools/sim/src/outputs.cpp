@@ -130,7 +130,7 @@ void writeConfigFiles(const std::string& out_dir, const SequenceGenerator& g) {
     << "multiple_thread: 1\n\n"
     << "max_cnt: 150\n"
     << "min_dist: " << (l.kind == LayoutKind::kEcmd ? 20 : 30) << "\n"
-    << "freq: 10\nF_threshold: 1.0\nshow_track: 0\nflow_back: 1\n\n"
+    << "freq: 10\nF_threshold: 1.0\nshow_track: 1\nflow_back: 1\n\n"
     << "max_solver_time: 0.04\nmax_num_iterations: 8\nkeyframe_parallax: 10.0\n\n"
     << "acc_n: " << num(o.imu.acc_n) << "\ngyr_n: " << num(o.imu.gyr_n) << "\nacc_w: " << num(o.imu.acc_w)
     << "\ngyr_w: " << num(o.imu.gyr_w) << "\ng_norm: " << num(o.imu.g_norm) << "\n\n"

@@ -1,0 +1,185 @@
+#!/usr/bin/python3
+"""rostest checker of the end-to-end run (e2e_sim.test): listens to the
+estimator's odometry while the simulator bag plays at 1x, then checks that
+
+  - odometry arrives after initialization at about the feature rate (`freq`
+    of the config, 10 Hz), both by header stamps (no frame silently lost)
+    and by arrival on the wall clock (the nodes keep up with the bag);
+  - every pose is finite, the quaternion unit, the frame ids world/body;
+  - the ATE RMSE after SE(3) alignment (Umeyama) against groundtruth.txt is
+    below ~max_ate_fraction of the ground-truth path length over the
+    evaluated span.
+
+Private parameters: groundtruth (TUM file, required), odometry_topic,
+min_rate, max_rate, max_ate_fraction, max_start_delay (s of bag time from the
+first ground-truth pose to the first odometry), drain (s of wall time to wait
+after the bag clock reached the end), timeout (s of wall time overall).
+The figures are printed so that the test log records them.
+"""
+
+import math
+import os
+import sys
+import threading
+import time
+import unittest
+
+try:
+    import numpy  # noqa: F401
+except ImportError:
+    # Debian's python3 has rospy but no numpy; the project venv
+    # (--system-site-packages) has both. Same process id, same arguments.
+    _venv = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", ".venv", "bin", "python")
+    if os.path.exists(_venv) and not os.environ.get("E2VINS_E2E_REEXEC"):
+        os.environ["E2VINS_E2E_REEXEC"] = "1"
+        os.execv(_venv, [_venv] + sys.argv)
+    sys.exit("e2e_odometry_check: numpy is missing and there is no project venv at %s (run make deps)" % _venv)
+
+import numpy as np  # noqa: E402
+import rospy  # noqa: E402
+import rostest  # noqa: E402
+from nav_msgs.msg import Odometry  # noqa: E402
+from rosgraph_msgs.msg import Clock  # noqa: E402
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import trajectory_metrics as tm  # noqa: E402
+
+PKG = "e2vins"
+
+
+class Recorder:
+    """Odometry and bag clock as they arrive (callbacks run on rospy threads)."""
+
+    def __init__(self, odometry_topic):
+        self.lock = threading.Lock()
+        self.stamps, self.positions, self.quaternions = [], [], []
+        self.arrival_wall, self.lag = [], []
+        self.bad = []  # one line per malformed message
+        self.clock = 0.0
+        self.clock_wall = time.monotonic()
+        rospy.Subscriber(odometry_topic, Odometry, self.on_odometry, queue_size=1000)
+        rospy.Subscriber("/clock", Clock, self.on_clock, queue_size=10)
+
+    def on_clock(self, msg):
+        with self.lock:
+            t = msg.clock.to_sec()
+            if t > self.clock:
+                self.clock, self.clock_wall = t, time.monotonic()
+
+    def on_odometry(self, msg):
+        p, q = msg.pose.pose.position, msg.pose.pose.orientation
+        values = [p.x, p.y, p.z, q.x, q.y, q.z, q.w]
+        twist = msg.twist.twist.linear
+        stamp = msg.header.stamp.to_sec()
+        with self.lock:
+            lag = self.clock - stamp if self.clock > 0 else float("nan")
+            if not all(math.isfinite(v) for v in values + [twist.x, twist.y, twist.z]):
+                self.bad.append("t %.9f: non-finite pose or velocity %r" % (stamp, values))
+                return
+            norm = math.sqrt(sum(v * v for v in values[3:]))
+            if abs(norm - 1.0) > 1e-3:
+                self.bad.append("t %.9f: quaternion norm %.6f" % (stamp, norm))
+            if msg.header.frame_id != "world" or msg.child_frame_id != "body":
+                self.bad.append("t %.9f: frames %r -> %r, expected 'world' -> 'body'"
+                                % (stamp, msg.header.frame_id, msg.child_frame_id))
+            if self.stamps and stamp <= self.stamps[-1]:
+                self.bad.append("t %.9f: not after the previous odometry %.9f" % (stamp, self.stamps[-1]))
+            self.stamps.append(stamp)
+            self.positions.append(values[:3])
+            self.quaternions.append(values[3:])
+            self.arrival_wall.append(time.monotonic())
+            self.lag.append(lag)
+
+
+def param(name, default):
+    return rospy.get_param("~" + name, default)
+
+
+class EndToEndOdometryTest(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        rospy.init_node("e2e_odometry_check")
+        cls.gt_path = param("groundtruth", "")
+        if not cls.gt_path:
+            raise tm.TrajectoryError("e2e_odometry_check: private parameter ~groundtruth is not set")
+        cls.gt_stamps, cls.gt_positions = tm.read_tum(cls.gt_path)
+        cls.recorder = Recorder(param("odometry_topic", "/e2vins_estimator/odometry"))
+        bag_end = cls.gt_stamps[-1]
+        drain, timeout = float(param("drain", 3.0)), float(param("timeout", 120.0))
+        started = time.monotonic()
+        cls.reason = "ROS shut down before the bag ended (did a required node die?)"
+        # Wait for the bag clock to reach the last ground-truth pose, then let
+        # the last frames through; stop early if the clock stalls for good.
+        while not rospy.is_shutdown():
+            now = time.monotonic()
+            with cls.recorder.lock:
+                clock, clock_wall = cls.recorder.clock, cls.recorder.clock_wall
+            if clock >= bag_end - 0.06:
+                cls.reason = "bag ended"
+                time.sleep(drain)
+                break
+            if clock > 0 and now - clock_wall > 10.0:
+                cls.reason = "bag clock stalled at %.3f (bag ends %.3f)" % (clock, bag_end)
+                break
+            if now - started > timeout:
+                cls.reason = "timeout after %.0f s at bag clock %.3f" % (timeout, clock)
+                break
+            time.sleep(0.1)
+        with cls.recorder.lock:
+            r = cls.recorder
+            cls.stamps = np.array(r.stamps)
+            cls.positions = np.array(r.positions).reshape(-1, 3)
+            cls.arrival = np.array(r.arrival_wall)
+            cls.lag = np.array(r.lag)
+            cls.bad = list(r.bad)
+        print("e2e: %s; %d odometry messages" % (cls.reason, len(cls.stamps)))
+
+    def require_odometry(self, minimum=30):
+        self.assertGreaterEqual(len(self.stamps), minimum,
+                                "only %d odometry messages (%s): did the estimator initialize?"
+                                % (len(self.stamps), self.reason))
+
+    def test_odometry_starts_soon_after_the_bag(self):
+        self.require_odometry(1)
+        delay = self.stamps[0] - self.gt_stamps[0]
+        print("e2e: first odometry %.2f s after the first ground-truth pose" % delay)
+        self.assertLess(delay, float(param("max_start_delay", 4.0)))
+
+    def test_rate_after_initialization(self):
+        self.require_odometry()
+        lo, hi = float(param("min_rate", 7.0)), float(param("max_rate", 12.0))
+        n = len(self.stamps)
+        stamp_rate = (n - 1) / (self.stamps[-1] - self.stamps[0])
+        arrival_rate = (n - 1) / (self.arrival[-1] - self.arrival[0])
+        gaps = np.diff(self.stamps)
+        finite_lag = self.lag[np.isfinite(self.lag)]
+        print("e2e: rate %.2f Hz by stamps, %.2f Hz by arrival; largest gap %.3f s; "
+              "lag behind the bag clock median %.3f s, max %.3f s"
+              % (stamp_rate, arrival_rate, gaps.max(), np.median(finite_lag) if len(finite_lag) else -1,
+                 finite_lag.max() if len(finite_lag) else -1))
+        self.assertTrue(lo <= stamp_rate <= hi, "rate by stamps %.2f Hz not in [%g, %g]" % (stamp_rate, lo, hi))
+        self.assertTrue(lo <= arrival_rate <= hi,
+                        "arrival rate %.2f Hz not in [%g, %g]: the nodes do not keep up" % (arrival_rate, lo, hi))
+        self.assertLess(gaps.max(), 1.0, "odometry stopped for %.2f s" % gaps.max())
+
+    def test_poses_are_well_formed(self):
+        self.require_odometry(1)
+        self.assertEqual(self.bad, [], "%d malformed odometry messages, first: %s"
+                         % (len(self.bad), self.bad[0] if self.bad else ""))
+
+    def test_ate_against_ground_truth(self):
+        self.require_odometry()
+        reference, inside = tm.interpolate_positions(self.gt_stamps, self.gt_positions, self.stamps)
+        self.assertGreaterEqual(inside.sum(), 30, "odometry stamps do not overlap the ground truth")
+        estimate, reference = self.positions[inside], reference[inside]
+        ate = tm.ate_rmse(estimate, reference)
+        length = tm.path_length(reference)
+        bound = float(param("max_ate_fraction", 0.05)) * length
+        print("e2e: ATE RMSE %.3f m over %.1f m (%.2f %% of the path; bound %.2f m) from %d poses"
+              % (ate, length, 100.0 * ate / length, bound, len(estimate)))
+        self.assertGreater(length, 5.0, "ground truth hardly moves over the run (%.2f m)" % length)
+        self.assertLess(ate, bound)
+
+
+if __name__ == "__main__":
+    rostest.rosrun(PKG, "e2e_odometry", EndToEndOdometryTest, sys.argv)
