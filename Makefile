@@ -17,7 +17,7 @@ APT_PACKAGES := build-essential cmake git catkin ros-core-dev libroscpp-dev libr
   libceres-dev libopencv-dev libeigen3-dev libsuitesparse-dev libgtest-dev
 PIP_PACKAGES := evo
 
-.PHONY: all deps build test bench demo clean
+.PHONY: all deps build test test-asan bench demo clean
 
 all: build
 
@@ -51,6 +51,10 @@ test: build
 	if [ -z "$$total" ]; then echo "tests: ctest did not run"; exit 1; fi; \
 	echo "tests: $$((total - failed)) passed, $$failed failed"; \
 	[ "$$failed" = 0 ] && [ "$$total" -gt 0 ]
+
+# ASan + UBSan build in build-asan: unit tests and a short offline run, clean or fail.
+test-asan: deps
+	@JOBS=$(JOBS) $(REPO)/tools/asan/run $(REPO)/build-asan
 
 bench: build
 	@$(REPO)/tools/bench/run_all $(BUILD_DIR)

@@ -196,7 +196,7 @@ class EstimatorNode {
       cv_bridge::CvImage out(odometry.header, "bgr8", drawFeatureWeights(backdrop, report.weights));
       weights_pub_.publish(out.toImageMsg());
     }
-    ROS_DEBUG("e2vins_estimator: t %.3f features %zu sum_w %.1f rounds %d solve %.1f ms", report.t,
+    ROS_INFO_THROTTLE(1.0, "e2vins_estimator: t %.3f features %zu, sum w %.1f, rounds %d, solve %.1f ms", report.t,
               report.features, report.weight_sum, report.alternating_rounds, report.timing.solve_ms);
     if (++frames_ % 20 == 0) outputs_->flush();
   }

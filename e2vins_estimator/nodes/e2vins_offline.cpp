@@ -36,11 +36,12 @@ const char* const kUsage =
     "  --duration S                 process only S seconds\n"
     "  --events-txt FILE            events from a 't x y p' text file instead of the bag\n"
     "  --dump-dynamicity DIR        one 16-bit PNG of D per frame, <t ns>.png\n"
-    "  --quiet                      no progress output\n";
+    "  --quiet                      no progress output\n"
+    "  --verbose                    one line per solved frame to stderr (features, sum w, rounds, solve ms)\n";
 
 struct Options {
   std::string config, bag, out, mode, events_txt, dump_dynamicity;
-  bool deterministic = false, quiet = false;
+  bool deterministic = false, quiet = false, verbose = false;
   double start = 0.0, duration = -1.0;
 };
 
@@ -74,6 +75,7 @@ Options parseOptions(int argc, char** argv) {
     else if (arg == "--duration") o.duration = parseSeconds(arg, value());
     else if (arg == "--deterministic") o.deterministic = true;
     else if (arg == "--quiet") o.quiet = true;
+    else if (arg == "--verbose") o.verbose = true;
     else if (arg == "--help" || arg == "-h") {
       std::cout << kUsage;
       std::exit(0);
@@ -110,6 +112,14 @@ double median(std::vector<double> values) {
   if (values.empty()) return 0.0;
   std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
   return values[values.size() / 2];
+}
+
+// The per-frame line of issue 6: how much of the window the weights keep.
+void logFrames(const std::vector<e2vins::FrameReport>& reports) {
+  for (const e2vins::FrameReport& r : reports)
+    if (r.pose_valid)
+      std::fprintf(stderr, "[e2vins_offline] t %.3f features %zu, sum w %.1f, rounds %d, solve %.1f ms\n", r.t,
+                   r.features, r.weight_sum, r.alternating_rounds, r.timing.solve_ms);
 }
 
 class Progress {
@@ -265,7 +275,8 @@ int main(int argc, char** argv) {
         if (log_lines++ < 20) std::cerr << "e2vins_offline: image dropped: " << e.what() << "\n";
         continue;
       }
-      pipeline.addImage(t, gray);
+      const std::vector<e2vins::FrameReport> reports = pipeline.addImage(t, gray);
+      if (options.verbose) logFrames(reports);
     } else if (events_from_bag && topic == config.event_topic) {
       e2vins::EventMessageKind kind;
       if (!e2vins::recognizeEventArrayType(m.getDataType(), m.getMD5Sum(), &kind, &event_type_error)) {
@@ -288,7 +299,8 @@ int main(int argc, char** argv) {
       if (log_lines++ < 200) std::cerr << "e2vins_offline: " << line << "\n";
     progress.update((m.getTime() - begin).toSec(), pipeline.stats());
   }
-  pipeline.finish();
+  const std::vector<e2vins::FrameReport> last_reports = pipeline.finish();
+  if (options.verbose) logFrames(last_reports);
   for (const std::string& line : pipeline.takeLog()) std::cerr << "e2vins_offline: " << line << "\n";
   const double wall = progress.wallSeconds();
   const double data_seconds = (end - begin).toSec();

@@ -1,6 +1,7 @@
 #include "e2vins/estimator/dynamicity_weights.h"
 
 #include <algorithm>
+#include <cmath>
 #include <numeric>
 
 namespace e2vins {
@@ -70,6 +71,63 @@ WeightUpdate updateWeights(const std::vector<FeatureWeightInput>& inputs, const 
   update.lambda_static_used = high;
   update.effective_features = solve(high);
   return update;
+}
+
+namespace {
+// Weight change below which re-solving the states would gain nothing.
+constexpr double kWeightChangeToResolve = 0.02;
+}  // namespace
+
+WeightRoundOutcome applyWeightRound(const WeightRound& round, const Config& config, bool frame_has_events,
+                                    std::map<int64_t, FeatureWeightState>* weights) {
+  auto inputOf = [&](const FeatureWeightState& state, double residual_cost) {
+    FeatureWeightInput input;
+    input.residual_cost = residual_cost;
+    input.dynamicity = state.dynamicity;
+    input.has_event_evidence = frame_has_events;
+    input.previous_weight = state.weight;
+    input.times_optimized = state.times_optimized;
+    return input;
+  };
+  std::vector<int64_t> solved_ids, young_ids;
+  std::vector<FeatureWeightInput> solved, young;
+  for (const auto& kv : round.residual_costs) {
+    const auto terms = round.residual_terms.find(kv.first);
+    const int n_terms = terms == round.residual_terms.end() ? 1 : std::max(1, terms->second);
+    // Per observation: the priors then mean the same for a feature seen in 3
+    // frames as in 11, instead of long (static) tracks sinking just for
+    // having accumulated pixel noise.
+    const FeatureWeightInput input = inputOf((*weights)[kv.first], kv.second / n_terms);
+    const bool in_solve = !round.outside_solve.count(kv.first);
+    (in_solve ? solved_ids : young_ids).push_back(kv.first);
+    (in_solve ? solved : young).push_back(input);
+  }
+  const WeightPriors priors = weightPriorsFor(config);
+  // The guard counts the features that constrain the states.
+  const WeightUpdate update = updateWeights(solved, priors, config.min_effective_features);
+  WeightRoundOutcome outcome;
+  outcome.guard_fired = update.guard_fired;
+  outcome.lambda_static_used = update.lambda_static_used;
+  for (size_t i = 0; i < solved_ids.size(); ++i) {
+    double& weight = (*weights)[solved_ids[i]].weight;
+    outcome.largest_change = std::max(outcome.largest_change, std::abs(update.weights[i] - weight));
+    weight = update.weights[i];
+  }
+  WeightPriors young_priors = priors;
+  young_priors.lambda_static = update.lambda_static_used;
+  for (size_t i = 0; i < young_ids.size(); ++i)
+    (*weights)[young_ids[i]].weight = closedFormWeight(young[i], young_priors);
+  // Features seen once have only their event evidence so far.
+  for (auto& kv : *weights)
+    if (!round.residual_costs.count(kv.first) && kv.second.times_optimized == 0)
+      kv.second.weight = closedFormWeight(inputOf(kv.second, 0.0), young_priors);
+  return outcome;
+}
+
+bool solveAgain(const WeightRound& round, const WeightRoundOutcome& outcome, const Config& config) {
+  const bool still_gaining =
+      round.initial_cost > 0 && round.final_cost / round.initial_cost < config.alternating_converge;
+  return outcome.largest_change > kWeightChangeToResolve && still_gaining;
 }
 
 }  // namespace e2vins

@@ -1,5 +1,6 @@
 #include "e2vins/estimator/estimator.h"
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 
@@ -24,8 +25,52 @@ constexpr double kMaxRotationJump = 50.0 * M_PI / 180.0;
 constexpr int kMinTrackedFeatures = 5;
 // IMU factors over longer gaps are not trusted (bias walk dominates).
 constexpr double kMaxImuInterval = 10.0;
+// Re-integrate an interval when the bias estimate moved this far from its
+// linearization point (first-order correction no longer accurate).
+constexpr double kRepropagateAccBias = 0.1;   // m/s^2
+constexpr double kRepropagateGyroBias = 0.01; // rad/s
+// Frames solved after initialization before extrinsic / td may move.
+constexpr int kCalibrationSettleSolves = 30;
 // Pixel noise of the visual residuals.
 constexpr double kPixelSigma = 1.5;
+// Before initialization the window keeps frames at least this far apart
+// (s): a longer window makes the metric scale and gravity observable from
+// forward driving, whose accelerations are small over one second.
+static double kInitFrameSpacing = getenv("XSP") ? atof(getenv("XSP")) : 0.2;
+// Iterations of the first solve after initialization, which pulls the
+// linear alignment's states to the full visual-inertial optimum (once).
+static int kInitRefineIterations = getenv("XIT") ? atoi(getenv("XIT")) : 30;
+
+// Prior on the biases of the oldest window frame until a marginalization
+// prior carries that information: with little rotation, a tilted gravity and
+// an accelerometer bias explain the same measurements, so without it the
+// solver trades degrees of tilt for bias.
+constexpr double kAccBiasPriorSigma = 0.1;    // m/s^2, around zero
+constexpr double kGyroBiasPriorSigma = 0.01;  // rad/s, around the alignment's estimate
+
+class BiasPriorFactor : public ceres::SizedCostFunction<6, 9> {
+ public:
+  BiasPriorFactor(const Eigen::Vector3d& ba0, const Eigen::Vector3d& bg0) : ba0_(ba0), bg0_(bg0) {}
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
+    const double* sb = parameters[0];
+    for (int i = 0; i < 3; ++i) {
+      residuals[i] = (sb[3 + i] - ba0_[i]) / kAccBiasPriorSigma;
+      residuals[3 + i] = (sb[6 + i] - bg0_[i]) / kGyroBiasPriorSigma;
+    }
+    if (jacobians && jacobians[0]) {
+      Eigen::Map<Eigen::Matrix<double, 6, 9, Eigen::RowMajor>> J(jacobians[0]);
+      J.setZero();
+      for (int i = 0; i < 3; ++i) {
+        J(i, 3 + i) = 1.0 / kAccBiasPriorSigma;
+        J(3 + i, 6 + i) = 1.0 / kGyroBiasPriorSigma;
+      }
+    }
+    return true;
+  }
+
+ private:
+  Eigen::Vector3d ba0_, bg0_;
+};
 
 double yawOf(const Eigen::Matrix3d& R) { return std::atan2(R(1, 0), R(0, 0)); }
 
@@ -109,6 +154,7 @@ void Estimator::reset() {
   for (Slot& s : slots_) s = Slot();
   frame_count_ = -1;
   initialized_ = false;
+  solves_since_init_ = 0;
   features_.clear();
   weights_.clear();
   prior_.reset();
@@ -229,6 +275,10 @@ EstimatorResult Estimator::processFrame(const FeatureFrame& frame) {
   }
 
   if (!initialized_) {
+    if (frame_count_ >= 2 && slots_[frame_count_].t - slots_[frame_count_ - 2].t <= kInitFrameSpacing + 1e-6) {
+      dropSecondNewest();
+      return res;
+    }
     if (frame_count_ < windowSize()) return res;
     std::string message;
     if (!tryInitialize(&message)) {
@@ -259,7 +309,10 @@ EstimatorResult Estimator::processFrame(const FeatureFrame& frame) {
   res.pose.p = posePosition(slots_[frame_count_].pose);
   res.pose.q = poseRotation(slots_[frame_count_].pose);
   res.velocity = Eigen::Map<const Eigen::Vector3d>(slots_[frame_count_].speedbias);
+  const auto slide_start = std::chrono::steady_clock::now();
   slideWindow(keyframe);
+  res.marginalization_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - slide_start).count();
   updateLatestState();
   return res;
 }
@@ -272,8 +325,12 @@ bool Estimator::tryInitialize(std::string* message) {
     frames[k].t = slots_[k].t;
     frames[k].preintegration = slots_[k].pre;
   }
+  // The window must not initialize on moving objects (DESIGN.md §3): with
+  // events, features whose dynamicity is above the mask threshold sit out.
+  const bool use_events = config_.dynamicity_mode == DynamicityMode::kEvents;
   for (const auto& kv : features_.tracks()) {
     const FeatureTrack& f = kv.second;
+    if (use_events && f.obs.back().dynamicity > config_.dyn_mask_thresh) continue;
     for (size_t k = 0; k < f.obs.size(); ++k)
       frames[f.start_frame + k].features[f.id] = f.obs[k].pt.head<2>();
   }
@@ -291,6 +348,7 @@ bool Estimator::tryInitialize(std::string* message) {
     return false;
   }
   gravity_ = result.gravity;
+  init_gyro_bias_ = result.gyro_bias;
   for (int k = 0; k <= frame_count_; ++k) {
     Slot& s = slots_[k];
     writePose(result.p_wb[k], result.q_wb[k], s.pose);
@@ -329,7 +387,7 @@ void Estimator::optimize(EstimatorResult* result) {
     solveOnce(&solve_ms, &result->features, &info);
     ++rounds;
     if (!weight_update_ || config_.dynamicity_mode == DynamicityMode::kOff) break;
-    info.residual_costs = visualCosts();
+    visualCosts(&info);
     const bool again = weight_update_(info, &weights_);
     if (!again) break;
   }
@@ -354,19 +412,33 @@ void Estimator::solveOnce(double* solve_ms, int* num_features, WeightRound* roun
     problem.AddParameterBlock(slots_[k].pose, 7, &manifold);
     problem.AddParameterBlock(slots_[k].speedbias, 9);
   }
+  // Calibration stays fixed until the window has settled after
+  // initialization: a free extrinsic or td would otherwise absorb the
+  // initial scale and bias errors (metres of extrinsic translation).
+  const bool calibrate = solves_since_init_ >= kCalibrationSettleSolves;
   problem.AddParameterBlock(extrinsic_, 7, &manifold);
-  if (config_.estimate_extrinsic == 0) problem.SetParameterBlockConstant(extrinsic_);
+  if (config_.estimate_extrinsic == 0 || !calibrate) problem.SetParameterBlockConstant(extrinsic_);
   td_block_[0] = td_;
-  if (config_.estimate_td) problem.AddParameterBlock(td_block_, 1);
+  if (config_.estimate_td) {
+    problem.AddParameterBlock(td_block_, 1);
+    if (!calibrate) problem.SetParameterBlockConstant(td_block_);
+  }
 
   if (prior_) {
     bool ok = true;
     for (double* b : prior_->blocks) ok &= problem.HasParameterBlock(b);
     if (ok) problem.AddResidualBlock(store.keep(new MarginalizationFactor(prior_)), nullptr, prior_->blocks);
+  } else {
+    problem.AddResidualBlock(store.keep(new BiasPriorFactor(Eigen::Vector3d::Zero(), init_gyro_bias_)), nullptr,
+                             slots_[0].speedbias);
   }
   for (int k = 1; k <= frame_count_; ++k) {
     const auto& pre = slots_[k].pre;
     if (!pre || pre->sumDt() <= 0 || pre->sumDt() > kMaxImuInterval) continue;
+    const Eigen::Map<const Eigen::Vector3d> ba(slots_[k - 1].speedbias + 3), bg(slots_[k - 1].speedbias + 6);
+    if ((ba - pre->linearizedBa()).norm() > kRepropagateAccBias ||
+        (bg - pre->linearizedBg()).norm() > kRepropagateGyroBias)
+      pre->repropagate(ba, bg);
     problem.AddResidualBlock(store.keep(new ImuFactor(pre, gravity_)), nullptr, slots_[k - 1].pose,
                              slots_[k - 1].speedbias, slots_[k].pose, slots_[k].speedbias);
   }
@@ -404,15 +476,18 @@ void Estimator::solveOnce(double* solve_ms, int* num_features, WeightRound* roun
   ceres::Solver::Options so;
   so.linear_solver_type = ceres::DENSE_SCHUR;
   so.trust_region_strategy_type = ceres::DOGLEG;
-  so.max_num_iterations = config_.max_num_iterations;
+  const bool refine_init = solves_since_init_ == 0;
+  so.max_num_iterations =
+      refine_init ? std::max(config_.max_num_iterations, kInitRefineIterations) : config_.max_num_iterations;
   // A wall-clock limit makes results depend on machine load: not when deterministic.
-  so.max_solver_time_in_seconds = options_.deterministic ? 1e6 : config_.max_solver_time;
+  so.max_solver_time_in_seconds = options_.deterministic || refine_init ? 1e6 : config_.max_solver_time;
   so.num_threads = options_.deterministic ? 1 : std::max(1, options_.num_threads);
   so.minimizer_progress_to_stdout = false;
   so.logging_type = ceres::SILENT;
   ceres::Solver::Summary summary;
   ceres::Solve(so, &problem, &summary);
   *solve_ms += summary.total_time_in_seconds * 1000.0;
+  if (round->round == 0) ++solves_since_init_;
   round->initial_cost = summary.initial_cost;
   round->final_cost = summary.final_cost;
   if (config_.estimate_td) td_ = td_block_[0];
@@ -439,26 +514,31 @@ void Estimator::gaugeFix(const Eigen::Vector3d& p0, const Eigen::Quaterniond& q0
   }
 }
 
-std::map<int64_t, double> Estimator::visualCosts() {
-  std::map<int64_t, double> costs;
+void Estimator::visualCosts(WeightRound* round) {
   const double sqrt_info = focalLength() / kPixelSigma;
   for (auto& kv : features_.tracks()) {
     FeatureTrack& f = kv.second;
-    if (!features_.usable(f, windowSize()) || f.inv_depth <= 0) continue;
+    // Young features (triangulated, not yet in the solve) are scored too, so
+    // that a moving one enters its first solve already down-weighted.
+    if (f.obs.size() < 2 || f.inv_depth <= 0) continue;
     double sum = 0.0;
+    int terms = 0;
     for (size_t k = 1; k < f.obs.size(); ++k) {
       const int j = f.start_frame + static_cast<int>(k);
       ReprojectionFactor factor(f.obs[0].pt, f.obs[k].pt, sqrt_info);
       const double* params[] = {slots_[f.start_frame].pose, slots_[j].pose, extrinsic_, &f.inv_depth};
       Eigen::Vector2d r;
-      if (!factor.Evaluate(params, r.data(), nullptr)) continue;
+      if (!factor.Evaluate(params, r.data(), nullptr) || !r.allFinite()) continue;
       double rho[3];
       robust_loss_->Evaluate(r.squaredNorm(), rho);
       sum += rho[0];
+      ++terms;
     }
-    costs[f.id] = sum;
+    if (terms == 0) continue;
+    round->residual_costs[f.id] = sum;
+    round->residual_terms[f.id] = terms;
+    if (!features_.usable(f, windowSize())) round->outside_solve.insert(f.id);
   }
-  return costs;
 }
 
 bool Estimator::detectFailure(std::string* reason) const {
@@ -519,6 +599,12 @@ void Estimator::slideWindow(bool marginalize_oldest) {
         for (size_t k = 0; k < r.blocks.size(); ++k)
           if (r.blocks[k] == slots_[0].pose || r.blocks[k] == slots_[0].speedbias)
             r.drop.push_back(static_cast<int>(k));
+        marg.addResidual(r);
+      } else {
+        MarginalizationResidual r;
+        r.cost = store.keep(new BiasPriorFactor(Eigen::Vector3d::Zero(), init_gyro_bias_));
+        r.blocks = {slots_[0].speedbias};
+        r.drop = {0};
         marg.addResidual(r);
       }
       const auto& pre = slots_[1].pre;
@@ -605,20 +691,26 @@ void Estimator::slideWindow(bool marginalize_oldest) {
         }
       }
     }
-    Slot& dropped = slots_[N - 1];
-    const Slot& newest = slots_[N];
-    if (dropped.pre && newest.pre) {
-      const auto& samples = newest.pre->samples();
-      for (size_t k = 1; k < samples.size(); ++k) dropped.pre->push(samples[k]);
-    }
-    std::shared_ptr<ImuPreintegration> merged = dropped.pre ? dropped.pre : newest.pre;
-    features_.removeSecondNewest(N);
-    shiftSlots(N - 1);
-    slots_[N - 1].pre = merged;
+    dropSecondNewest();
   }
   // Forget the weights of features that left the window.
   for (auto it = weights_.begin(); it != weights_.end();)
     it = features_.tracks().count(it->first) ? std::next(it) : weights_.erase(it);
+}
+
+// Removes slot N-1 = frame_count_-1; its IMU data joins the newest interval.
+void Estimator::dropSecondNewest() {
+  const int N = frame_count_;
+  Slot& dropped = slots_[N - 1];
+  const Slot& newest = slots_[N];
+  if (dropped.pre && newest.pre) {
+    const auto& samples = newest.pre->samples();
+    for (size_t k = 1; k < samples.size(); ++k) dropped.pre->push(samples[k]);
+  }
+  std::shared_ptr<ImuPreintegration> merged = dropped.pre ? dropped.pre : newest.pre;
+  features_.removeSecondNewest(N);
+  shiftSlots(N - 1);
+  slots_[N - 1].pre = merged;
 }
 
 void Estimator::updateLatestState() {

@@ -1,8 +1,10 @@
 #include "e2vins/estimator/marginalization.h"
 
+#include <algorithm>
 #include <cmath>
 #include <unordered_map>
 
+#include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 
 #include "e2vins/estimator/pose_manifold.h"
@@ -36,13 +38,106 @@ void applyLoss(const ceres::LossFunction* loss, Eigen::VectorXd* r, Eigen::Matri
   *r = (sqrt_rho1 / (1.0 - alpha)) * r_old;
 }
 
-// Symmetric pseudo-inverse dropping eigenvalues below eps * max.
-Eigen::MatrixXd pseudoInverse(const Eigen::MatrixXd& A, double eps) {
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(0.5 * (A + A.transpose()));
+// Inverse of the dropped block: Cholesky when it is positive definite (the
+// usual case), else a pseudo-inverse dropping eigenvalues below eps * max.
+Eigen::MatrixXd robustInverse(const Eigen::MatrixXd& A, double eps) {
+  const Eigen::MatrixXd S = 0.5 * (A + A.transpose());
+  Eigen::LLT<Eigen::MatrixXd> llt(S);
+  if (llt.info() == Eigen::Success) {
+    const double min_diag = llt.matrixLLT().diagonal().minCoeff();
+    const double max_diag = llt.matrixLLT().diagonal().maxCoeff();
+    if (min_diag > std::sqrt(eps) * max_diag)
+      return llt.solve(Eigen::MatrixXd::Identity(A.rows(), A.cols()));
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(S);
   const Eigen::VectorXd ev = es.eigenvalues();
   const double thresh = eps * std::max(ev.cwiseAbs().maxCoeff(), 1e-300);
   Eigen::VectorXd inv = (ev.array() > thresh).select(ev.cwiseInverse(), 0.0);
   return es.eigenvectors() * inv.asDiagonal() * es.eigenvectors().transpose();
+}
+
+// Eliminates the trailing scalar dropped blocks of H (those not coupled to
+// each other, e.g. the inverse depths of different features) by rank-one
+// Schur updates over their non-zero couplings only; *n shrinks accordingly.
+// A scalar without information (tiny diagonal) is simply dropped, which is
+// what the pseudo-inverse would do.
+void eliminateScalarBlocks(int m, const std::vector<double*>& order_drop,
+                           const std::unordered_map<double*, int>& size_of,
+                           const std::unordered_map<double*, int>& offset, Eigen::MatrixXd* H_io,
+                           Eigen::VectorXd* g_io, int* n) {
+  Eigen::MatrixXd& H = *H_io;
+  Eigen::VectorXd& g = *g_io;
+  int first_scalar = m + *n;
+  for (auto it = order_drop.rbegin(); it != order_drop.rend(); ++it) {
+    if (tangentSizeOf(size_of.at(*it)) != 1) break;
+    first_scalar = offset.at(*it);
+  }
+  const int end = m + *n;
+  // Scalars must be mutually uncoupled for one-by-one elimination to be exact.
+  for (int a = first_scalar; a < end; ++a)
+    for (int b = a + 1; b < end; ++b)
+      if (H(a, b) != 0.0) return;
+  if (first_scalar == end) return;
+  const double max_diag = H.diagonal().segment(first_scalar, end - first_scalar).cwiseAbs().maxCoeff();
+  std::vector<int> nz;
+  for (int s = first_scalar; s < end; ++s) {
+    const double d = H(s, s);
+    if (!(d > 1e-12 * max_diag) || d <= 0.0) continue;
+    nz.clear();
+    for (int i = 0; i < first_scalar; ++i)
+      if (H(i, s) != 0.0) nz.push_back(i);
+    for (int i : nz) {
+      const double his = H(i, s) / d;
+      g(i) -= his * g(s);
+      for (int j : nz) H(i, j) -= his * H(s, j);
+    }
+  }
+  *n = first_scalar - m;
+}
+
+// Square root of the positive semi-definite prior: J, r0 with J^T J = H and
+// J^T r0 = g, dropping the directions without information (e.g. global
+// position and yaw). Pivoted LDL^T, H = P^T L D L^T P, gives J = D^1/2 L^T P
+// and r0 = D^-1/2 L^-1 P g cheaply; when it reports a numerical problem the
+// eigen-decomposition H = U S U^T (J = S^1/2 U^T) is used instead.
+bool squareRootFactor(const Eigen::MatrixXd& H, const Eigen::VectorXd& g, Eigen::MatrixXd* J,
+                      Eigen::VectorXd* r0) {
+  const int m = static_cast<int>(H.rows());
+  std::vector<int> keep;
+  Eigen::LDLT<Eigen::MatrixXd> ldlt(H);
+  if (ldlt.info() == Eigen::Success) {
+    const Eigen::VectorXd D = ldlt.vectorD();
+    const double thresh = 1e-12 * std::max(D.maxCoeff(), 1e-300);
+    for (int k = 0; k < D.size(); ++k)
+      if (D(k) > thresh) keep.push_back(k);
+    if (keep.empty()) return false;
+    const Eigen::MatrixXd P = ldlt.transpositionsP() * Eigen::MatrixXd::Identity(m, m);
+    const Eigen::MatrixXd LtP = Eigen::MatrixXd(ldlt.matrixL()).transpose() * P;
+    const Eigen::VectorXd Linv_Pg = ldlt.matrixL().solve(ldlt.transpositionsP() * g);
+    J->resize(keep.size(), m);
+    r0->resize(keep.size());
+    for (size_t k = 0; k < keep.size(); ++k) {
+      const double s = std::sqrt(D(keep[k]));
+      J->row(k) = s * LtP.row(keep[k]);
+      (*r0)(k) = Linv_Pg(keep[k]) / s;
+    }
+    return true;
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(H);
+  const Eigen::VectorXd ev = es.eigenvalues();
+  const double thresh = 1e-10 * std::max(ev.maxCoeff(), 1e-300);
+  for (int k = 0; k < ev.size(); ++k)
+    if (ev(k) > thresh) keep.push_back(k);
+  if (keep.empty()) return false;
+  J->resize(keep.size(), m);
+  r0->resize(keep.size());
+  for (size_t k = 0; k < keep.size(); ++k) {
+    const double s = std::sqrt(ev(keep[k]));
+    const Eigen::VectorXd u = es.eigenvectors().col(keep[k]);
+    J->row(k) = s * u.transpose();
+    (*r0)(k) = u.dot(g) / s;
+  }
+  return true;
 }
 
 }  // namespace
@@ -89,6 +184,10 @@ bool Marginalizer::marginalize(std::shared_ptr<MarginalizationPrior>* prior_out,
   std::unordered_map<double*, int> offset;
   int m = 0;
   for (double* b : order_kept) { offset[b] = m; m += tangentSizeOf(size_of[b]); }
+  // Dropped blocks: the larger ones first, scalar ones (inverse depths) last,
+  // so the scalars can be eliminated one by one from the bottom.
+  std::stable_partition(order_drop.begin(), order_drop.end(),
+                        [&](double* b) { return tangentSizeOf(size_of[b]) > 1; });
   int n = 0;
   for (double* b : order_drop) { offset[b] = m + n; n += tangentSizeOf(size_of[b]); }
 
@@ -123,14 +222,16 @@ bool Marginalizer::marginalize(std::shared_ptr<MarginalizationPrior>* prior_out,
       return false;
     }
     applyLoss(res.loss, &r, &J);
+    // One small product per residual, scattered block by block into H.
+    const Eigen::MatrixXd JtJ = J.transpose() * J;
+    const Eigen::VectorXd Jtr = J.transpose() * r;
     for (size_t a = 0, ca = 0; a < sizes.size(); ++a) {
       const int ta = tangentSizeOf(sizes[a]);
       const int oa = offset[res.blocks[a]];
-      g.segment(oa, ta) += J.middleCols(ca, ta).transpose() * r;
+      g.segment(oa, ta) += Jtr.segment(ca, ta);
       for (size_t b = 0, cb = 0; b < sizes.size(); ++b) {
         const int tb = tangentSizeOf(sizes[b]);
-        H.block(oa, offset[res.blocks[b]], ta, tb) +=
-            J.middleCols(ca, ta).transpose() * J.middleCols(cb, tb);
+        H.block(oa, offset[res.blocks[b]], ta, tb) += JtJ.block(ca, cb, ta, tb);
         cb += tb;
       }
       ca += ta;
@@ -138,36 +239,21 @@ bool Marginalizer::marginalize(std::shared_ptr<MarginalizationPrior>* prior_out,
   }
 
   auto prior = std::make_shared<MarginalizationPrior>();
+  eliminateScalarBlocks(m, order_drop, size_of, offset, &H, &g, &n);
   if (n > 0) {
-    const Eigen::MatrixXd Hdd_inv = pseudoInverse(H.bottomRightCorner(n, n), 1e-12);
-    const Eigen::MatrixXd Hkd_Hdd_inv = H.topRightCorner(m, n) * Hdd_inv;
-    prior->H = H.topLeftCorner(m, m) - Hkd_Hdd_inv * H.bottomLeftCorner(n, m);
-    prior->g = g.head(m) - Hkd_Hdd_inv * g.tail(n);
+    const Eigen::MatrixXd Hdd_inv = robustInverse(H.block(m, m, n, n), 1e-12);
+    const Eigen::MatrixXd Hkd_Hdd_inv = H.block(0, m, m, n) * Hdd_inv;
+    prior->H = H.topLeftCorner(m, m) - Hkd_Hdd_inv * H.block(m, 0, n, m);
+    prior->g = g.head(m) - Hkd_Hdd_inv * g.segment(m, n);
   } else {
-    prior->H = H;
-    prior->g = g;
+    prior->H = H.topLeftCorner(m, m);
+    prior->g = g.head(m);
   }
   prior->H = 0.5 * (prior->H + prior->H.transpose());
 
-  // H = U S U^T  ->  J = S^1/2 U^T, r0 = S^-1/2 U^T g (only the positive part).
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(prior->H);
-  const Eigen::VectorXd ev = es.eigenvalues();
-  const double thresh = 1e-10 * std::max(ev.maxCoeff(), 1e-300);
-  std::vector<int> keep;
-  for (int k = 0; k < ev.size(); ++k)
-    if (ev(k) > thresh) keep.push_back(k);
-  if (keep.empty()) {
+  if (!squareRootFactor(prior->H, prior->g, &prior->J, &prior->r0)) {
     *error = "marginalization: prior has no information";
     return false;
-  }
-  const int rank = static_cast<int>(keep.size());
-  prior->J.resize(rank, m);
-  prior->r0.resize(rank);
-  for (int k = 0; k < rank; ++k) {
-    const double s = std::sqrt(ev(keep[k]));
-    const Eigen::VectorXd u = es.eigenvectors().col(keep[k]);
-    prior->J.row(k) = s * u.transpose();
-    prior->r0(k) = u.dot(prior->g) / s;
   }
   if (!prior->J.allFinite() || !prior->r0.allFinite()) {
     *error = "marginalization: non-finite prior";

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <stdexcept>
 
 #include "e2vins/estimator/dynamicity_weights.h"
@@ -13,9 +15,6 @@
 
 namespace e2vins {
 namespace {
-
-// Weight change below which re-solving the states would gain nothing.
-constexpr double kWeightChangeToResolve = 0.02;
 
 double millisecondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
@@ -33,45 +32,37 @@ Pipeline::Pipeline(const Config& config, RunOutputs* outputs, const PipelineOpti
       events_ = std::make_unique<EventFrontend>(config_);
   }
   feature_dynamicity_ = std::make_unique<FeatureDynamicityTracker>(config_.event_momentum);
-  EstimatorOptions estimator_options;
-  estimator_options.deterministic = options_.deterministic;
-  estimator_ = std::make_unique<Estimator>(config_, estimator_options);
-  estimator_->setWeightUpdate([this](const std::map<int64_t, double>& costs,
-                                     std::map<int64_t, FeatureWeightState>* weights) {
-    return updateFeatureWeights(costs, weights);
-  });
+  estimator_ = makeEstimator();
 }
 
-bool Pipeline::updateFeatureWeights(const std::map<int64_t, double>& costs,
-                                    std::map<int64_t, FeatureWeightState>* weights) {
-  std::vector<int64_t> ids;
-  std::vector<FeatureWeightInput> inputs;
-  for (const auto& kv : costs) {
-    const FeatureWeightState& state = (*weights)[kv.first];
-    FeatureWeightInput input;
-    input.residual_cost = kv.second;
-    input.dynamicity = state.dynamicity;
-    input.has_event_evidence = frame_has_events_;
-    input.previous_weight = state.weight;
-    input.times_optimized = state.times_optimized;
-    ids.push_back(kv.first);
-    inputs.push_back(input);
-  }
-  const WeightUpdate update = updateWeights(inputs, weightPriorsFor(config_), config_.min_effective_features);
-  if (update.guard_fired && !guard_logged_this_frame_) {
+std::unique_ptr<Estimator> Pipeline::makeEstimator() {
+  EstimatorOptions estimator_options;
+  estimator_options.deterministic = options_.deterministic;
+  auto estimator = std::make_unique<Estimator>(config_, estimator_options);
+  estimator->setWeightUpdate(WeightRoundFn([this](const WeightRound& round,
+                                                 std::map<int64_t, FeatureWeightState>* weights) {
+    return updateFeatureWeights(round, weights);
+  }));
+  return estimator;
+}
+
+bool Pipeline::updateFeatureWeights(const WeightRound& round, std::map<int64_t, FeatureWeightState>* weights) {
+  const WeightRoundOutcome outcome = applyWeightRound(round, config_, frame_has_events_, weights);
+  if (outcome.guard_fired && !guard_logged_this_frame_) {
     guard_logged_this_frame_ = true;
     log("weight guard: sum of weights below min_effective_features " +
         std::to_string(config_.min_effective_features) + ", lambda_static raised to " +
-        std::to_string(update.lambda_static_used) + " for this window");
+        std::to_string(outcome.lambda_static_used) + " for this window");
   }
-  double largest_change = 0.0;
-  for (size_t i = 0; i < ids.size(); ++i) {
-    double& weight = (*weights)[ids[i]].weight;
-    largest_change = std::max(largest_change, std::abs(update.weights[i] - weight));
-    weight = update.weights[i];
+  if (const char* dbg = std::getenv("E2VINS_W6_DEBUG")) {  // TEMP tuning dump
+    static FILE* f = std::fopen(dbg, "w");
+    for (const auto& kv : round.residual_costs)
+      std::fprintf(f, "%.9f,%lld,%d,%.5f,%d,%.4f,%d,%.4f\n", last_frame_t_, static_cast<long long>(kv.first),
+                   round.round, kv.second / std::max(1, round.residual_terms.at(kv.first)),
+                   round.residual_terms.at(kv.first), (*weights)[kv.first].dynamicity,
+                   static_cast<int>(round.outside_solve.count(kv.first)), (*weights)[kv.first].weight);
   }
-  // Another solve only pays when the weights moved.
-  return largest_change > kWeightChangeToResolve;
+  return solveAgain(round, outcome, config_);
 }
 
 Pipeline::~Pipeline() = default;
@@ -82,17 +73,32 @@ std::vector<Eigen::Vector3d> Pipeline::landmarks() const {
   return points;
 }
 
-bool Pipeline::motionHint(Eigen::Vector3d* body_velocity, double* median_depth) const {
+bool Pipeline::motionHint(Eigen::Vector3d* body_velocity, double* median_depth,
+                          std::vector<FeatureDepth>* feature_depths) const {
+  feature_depths->clear();
   if (!estimator_->initialized()) return false;
   const TimedPose pose = estimator_->latestPose();
   *body_velocity = pose.q.conjugate() * estimator_->latestVelocity();
   const Eigen::Matrix4d body_T_cam = estimator_->bodyTCam();
   const Eigen::Quaterniond q_wc = pose.q * Eigen::Quaterniond(Eigen::Matrix3d(body_T_cam.topLeftCorner<3, 3>()));
   const Eigen::Vector3d p_wc = pose.p + pose.q * body_T_cam.topRightCorner<3, 1>();
+  const std::shared_ptr<const CameraModel> camera =
+      config_.event_camera ? config_.event_camera : (config_.cameras.empty() ? nullptr : config_.cameras[0].model);
+  const auto& weights = estimator_->featureWeights();
   std::vector<double> depths;
   for (const auto& kv : estimator_->landmarks()) {
-    const double depth = (q_wc.conjugate() * (kv.second - p_wc)).z();
-    if (depth > 0.1) depths.push_back(depth);
+    const Eigen::Vector3d in_camera = q_wc.conjugate() * (kv.second - p_wc);
+    const double depth = in_camera.z();
+    if (!(depth > 0.1) || !std::isfinite(depth)) continue;
+    depths.push_back(depth);
+    // Landmarks the weights call dynamic would lend their (wrong) depth to
+    // the static world around them.
+    const auto w = weights.find(kv.first);
+    if (w != weights.end() && w->second.weight < 0.5) continue;
+    Eigen::Vector2d pixel;
+    if (camera && camera->project(in_camera, &pixel) && pixel.allFinite() && pixel.x() >= 0 &&
+        pixel.y() >= 0 && pixel.x() < camera->width() && pixel.y() < camera->height())
+      feature_depths->push_back({pixel.x(), pixel.y(), depth});
   }
   if (depths.size() < 5) return false;
   std::nth_element(depths.begin(), depths.begin() + depths.size() / 2, depths.end());
@@ -129,10 +135,13 @@ void Pipeline::resetAll(const std::string& reason) {
   log("reset: " + reason);
   ++stats_.resets;
   stats_.reset_reasons.push_back(reason);
-  estimator_->reset();
+  // A fresh estimator, not Estimator::reset(): that keeps the IMU buffer and
+  // its last time, so after a jump back every new sample would be refused.
+  estimator_ = makeEstimator();
   if (tracker_) tracker_->reset();
   feature_dynamicity_->clear();
   if (events_) events_ = std::make_unique<EventFrontend>(config_);
+  if (!pending_.empty()) stats_.dropped["image_discarded_by_reset"] += pending_.size();
   pending_.clear();
   last_imu_t_ = last_event_t_ = -1.0;
   imu_admission_.restart();
@@ -149,6 +158,22 @@ void Pipeline::addImu(const ImuSample& sample) {
   if (admission == Admission::kTimeJumpBack) {
     resetAll("IMU time jumped back (bag restarted or looped)");
     imu_admission_.check(sample, &reason);
+  } else if (last_imu_t_ >= 0 && sample.t - last_imu_t_ > options_.imu_gap_reset) {
+    ++stats_.dropped["imu_gap_reset"];
+    char what[96];
+    std::snprintf(what, sizeof(what), "IMU gap of %.2f s (longer than %.2f s)", sample.t - last_imu_t_,
+                  options_.imu_gap_reset);
+    resetAll(what);
+    imu_admission_.check(sample, &reason);
+  } else if (last_imu_t_ >= 0 && sample.t - last_imu_t_ > options_.imu_gap_noted) {
+    ++stats_.dropped["imu_gap_bridged_kept"];
+  }
+  // Saturated samples are kept; the admission counts them, summary.json too.
+  const auto saturated = imu_admission_.counters().find("imu_saturated_kept");
+  const uint64_t saturated_count = saturated == imu_admission_.counters().end() ? 0 : saturated->second;
+  if (saturated_count > saturated_seen_) {
+    stats_.dropped["imu_saturated_kept"] += saturated_count - saturated_seen_;
+    saturated_seen_ = saturated_count;
   }
   ++stats_.imu_samples;
   last_imu_t_ = sample.t;
@@ -163,8 +188,25 @@ void Pipeline::addEvents(const std::vector<Event>& events) {
     ++stats_.dropped["events_empty_packet"];
     return;
   }
+  if (last_imu_t_ >= 0 && !(std::abs(events.front().t - last_imu_t_) <= options_.max_event_offset &&
+                           std::abs(events.back().t - last_imu_t_) <= options_.max_event_offset)) {
+    ++stats_.dropped["events_far_from_imu_time"];
+    return;
+  }
+  const EventStats before = events_->stats();
   events_->addEvents(events);
-  last_event_t_ = std::max(last_event_t_, events.back().t);
+  countEventBufferDrops(before, events_->stats());
+  last_event_t_ = std::max(last_event_t_, events_->buffer().newestTime());
+}
+
+void Pipeline::countEventBufferDrops(const EventStats& before, const EventStats& after) {
+  auto add = [this](const char* kind, uint64_t now, uint64_t then) {
+    if (now > then) stats_.dropped[kind] += now - then;
+  };
+  add("events_out_of_sensor", after.out_of_sensor, before.out_of_sensor);
+  add("events_backwards_time", after.backwards_time, before.backwards_time);
+  add("events_not_finite_time", after.invalid_time, before.invalid_time);
+  add("events_time_reset", after.time_resets, before.time_resets);
 }
 
 std::vector<FrameReport> Pipeline::addImage(double t, const cv::Mat& gray) {
@@ -203,6 +245,7 @@ std::vector<FrameReport> Pipeline::drain(bool flush) {
     if (events_ && !events_given_up_ && last_event_t_ < 0 && stats_.first_frame_t >= 0 &&
         newest - stats_.first_frame_t > options_.events_absent_after) {
       events_given_up_ = true;
+      stats_.events_absent = true;
       log("no events on " + config_.event_topic + " after " + std::to_string(options_.events_absent_after) +
           " s of frames: running on without events");
     }
@@ -235,7 +278,9 @@ FrameReport Pipeline::processImage(const PendingImage& image) {
     events_->setGyroBias(estimator_->initialized() ? estimator_->latestGyroBias() : Eigen::Vector3d::Zero());
     Eigen::Vector3d body_velocity;
     double median_depth = 0.0;
-    if (motionHint(&body_velocity, &median_depth)) events_->setMotionHint(body_velocity, median_depth);
+    std::vector<FeatureDepth> feature_depths;
+    if (motionHint(&body_velocity, &median_depth, &feature_depths))
+      events_->setMotionHint(body_velocity, median_depth, feature_depths);
     else events_->clearMotionHint();
     event_result = events_->process(image.t);
     have_map = event_result.enough_events;
@@ -296,6 +341,7 @@ FrameReport Pipeline::processFeatures(FeatureFrame frame, const cv::Mat* dynamic
 
 FrameReport Pipeline::runEstimator(FeatureFrame frame, FrameReport report) {
   frame_has_events_ = !report.dynamicity.empty();
+  last_frame_t_ = frame.t;  // TEMP
   guard_logged_this_frame_ = false;
   const EstimatorResult result = estimator_->processFrame(frame);
   ++stats_.frames_processed;

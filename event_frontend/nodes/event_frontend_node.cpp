@@ -2,6 +2,7 @@
 // ShapeShifter + our codec), IMU and image header stamps in; per frame the
 // compensated event count (mono8) and dynamicity D * 65535 (mono16) out,
 // stamped with the frame time. All the work is in e2vins_event_frontend.
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <deque>
@@ -20,6 +21,12 @@
 
 namespace e2vins {
 namespace {
+
+// A step back in time larger than this means the source restarted (bag looped).
+constexpr double kTimeJumpBack = 1.0;  // s
+// Event packets this far from the IMU clock are dropped: one stray stamp
+// would otherwise make every later event look backwards.
+constexpr double kMaxEventOffset = 1.0;  // s
 
 std::vector<uint8_t> rawBytes(const topic_tools::ShapeShifter& msg) {
   std::vector<uint8_t> bytes(msg.size());
@@ -95,6 +102,14 @@ class EventFrontendNode {
       return;
     }
     if (!packet.frame_id.empty()) frame_id_ = packet.frame_id;
+    const double imu_t = frontend_.gyro().newestTime();
+    if (!packet.events.empty() && !frontend_.gyro().empty() &&
+        !(std::abs(packet.events.front().t - imu_t) <= kMaxEventOffset &&
+          std::abs(packet.events.back().t - imu_t) <= kMaxEventOffset)) {
+      ROS_WARN_THROTTLE(5.0, "%s: packet at %.3f s is %.1f s away from the IMU time, dropped",
+                        config_.event_topic.c_str(), packet.events.front().t, packet.events.front().t - imu_t);
+      return;
+    }
     frontend_.addEvents(packet.events);
     if (!events_seen_ && frontend_.buffer().hasEvents()) events_seen_ = true;
     processReadyFrames();
@@ -105,6 +120,7 @@ class EventFrontendNode {
     s.t = msg->header.stamp.toSec();
     s.acc << msg->linear_acceleration.x, msg->linear_acceleration.y, msg->linear_acceleration.z;
     s.gyr << msg->angular_velocity.x, msg->angular_velocity.y, msg->angular_velocity.z;
+    if (s.t < frontend_.gyro().newestTime() - kTimeJumpBack) restart("IMU time jumped back");
     frontend_.addImu(s);
     processReadyFrames();
   }
@@ -128,6 +144,8 @@ class EventFrontendNode {
       }
       return;
     }
+    if (!last_frame_stamp_.isZero() && stamp.toSec() < last_frame_stamp_.toSec() - kTimeJumpBack)
+      restart("frame time jumped back");
     if (!last_frame_stamp_.isZero() && stamp <= last_frame_stamp_) {
       ROS_WARN_THROTTLE(5.0, "%s: frame at %.6f not after %.6f, skipped", config_.image0_topic.c_str(),
                         stamp.toSec(), last_frame_stamp_.toSec());
@@ -136,6 +154,15 @@ class EventFrontendNode {
     last_frame_stamp_ = stamp;
     pending_.push_back(stamp);
     processReadyFrames();
+  }
+
+  // A bag restarted or looped: start over rather than refuse everything until
+  // the old time is passed again.
+  void restart(const char* reason) {
+    ROS_WARN("event front end: %s (bag restarted or looped), starting over", reason);
+    frontend_ = EventFrontend(config_);
+    pending_.clear();
+    last_frame_stamp_ = ros::Time();
   }
 
   // A frame is processed once the IMU and the events have reached its time,

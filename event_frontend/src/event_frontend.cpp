@@ -7,6 +7,8 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "e2vins/event_frontend/ego_displacement.h"
+
 namespace e2vins {
 namespace {
 
@@ -123,10 +125,26 @@ EventFrontendResult EventFrontend::process(double frame_time) {
       events, t_begin, frame_time, bins, translate ? inverse_depth_ : no_depth,
       translate ? median_inverse_depth_ : 0.0f, &result.count, &time_sum);
 
+  result.ego_displacement = egoDisplacement(*camera_, bins, translate ? inverse_depth_ : no_depth,
+                                            translate ? median_inverse_depth_ : 0.0f);
   result.enough_events = events.size >= params_.min_events;
-  computeDynamicity(result.count, time_sum, params_.dynamicity, &result.mean_time,
-                    &result.dynamicity, normalizedTimeVariance(events, t_begin, window_));
-  if (!result.enough_events) result.dynamicity.setTo(0.0f);
+  cv::Mat density;
+  computeEvidenceDensity(result.count, time_sum, params_.dynamicity, &result.mean_time, &density,
+                         normalizedTimeVariance(events, t_begin, window_));
+  if (!result.enough_events) {
+    density.setTo(0.0f);
+    previous_density_.release();
+  } else {
+    // Moving objects persist from frame to frame, event noise does not.
+    const double gap = frame_time - previous_t_;
+    const double a = std::clamp(params_.temporal_smoothing, 0.0, 0.95);
+    if (a > 0.0 && !previous_density_.empty() && previous_density_.size() == density.size() && gap > 0.0 &&
+        gap <= params_.temporal_max_gap)
+      cv::addWeighted(previous_density_, a, density, 1.0 - a, 0.0, density);
+    previous_density_ = density;
+    previous_t_ = frame_time;
+  }
+  densityToDynamicity(density, params_.dynamicity, &result.dynamicity);
 
   // The next frame's window starts after this one's.
   buffer_.discardUpTo(t_begin);

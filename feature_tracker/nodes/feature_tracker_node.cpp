@@ -23,6 +23,7 @@ constexpr size_t kMaxPendingImages = 3;        // wait at most this many frames 
 constexpr size_t kMaxBufferedMaps = 30;
 constexpr double kMapStreamStalled = 0.5;      // s: newest map this old, stop waiting
 constexpr double kGapReset = 1.0;              // s without images: start the tracks afresh
+constexpr double kTimeJumpBack = 1.0;          // s back in time: the source restarted
 constexpr double kWarnPeriod = 5.0;            // s between repeated warnings
 
 class FeatureTrackerNode {
@@ -53,6 +54,16 @@ class FeatureTrackerNode {
 
   void onImage(const sensor_msgs::ImageConstPtr& msg) {
     const double t = msg->header.stamp.toSec();
+    if (have_last_stamp_ && last_stamp_ - t > kTimeJumpBack) {
+      // A bag restarted or looped: start over instead of refusing every frame
+      // until the old time is passed again. Smaller steps back are dropped below.
+      ROS_WARN("feature_tracker: image time jumped back %.2f s (bag restarted or looped), restarting the tracks",
+               last_stamp_ - t);
+      tracker_.reset();
+      pending_.clear();
+      maps_.clear();
+      have_last_stamp_ = have_tracked_ = false;
+    }
     if (have_last_stamp_ && t <= last_stamp_) {
       ++dropped_out_of_order_;
       ROS_WARN_THROTTLE(kWarnPeriod, "feature_tracker: image at %.6f not after %.6f, dropped (%zu so far)",

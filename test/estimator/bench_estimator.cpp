@@ -36,12 +36,12 @@ int main(int argc, char** argv) {
   e2vins_test::SequenceSpec spec;
   spec.max_features = 150;
   e2vins_test::SyntheticSequence seq(spec);
-  seq.config().max_solver_time = 0.04;  // the shipped default
+  seq.config().max_solver_time = 0.04;  // the shipped default (ignored when deterministic)
   e2vins::EstimatorOptions options;
   options.deterministic = true;
   e2vins::Estimator est(seq.config(), options);
 
-  std::vector<double> solve_ms, frame_ms, features;
+  std::vector<double> solve_ms, frame_ms, marg_ms, features;
   std::vector<Eigen::Vector3d> est_p, gt_p;
   double busy_ms = 0.0;
   int resets = 0;
@@ -61,6 +61,7 @@ int main(int argc, char** argv) {
     if (r.pose_valid) {
       solve_ms.push_back(r.solve_ms);
       frame_ms.push_back(f_ms);
+      marg_ms.push_back(r.marginalization_ms);
       features.push_back(r.features);
       est_p.push_back(r.pose.p);
       gt_p.push_back(seq.motion().at(t).p);
@@ -76,6 +77,8 @@ int main(int argc, char** argv) {
               percentile(solve_ms, 0.9), percentile(solve_ms, 1.0));
   std::printf("  frame ms (solve + marginalization + bookkeeping): median %.2f  p90 %.2f\n",
               percentile(frame_ms, 0.5), percentile(frame_ms, 0.9));
+  std::printf("  slide + marginalization ms: median %.2f  p90 %.2f\n", percentile(marg_ms, 0.5),
+              percentile(marg_ms, 0.9));
   std::printf("  back-end real-time factor %.1fx\n", duration * 1000.0 / std::max(busy_ms, 1e-9));
   std::printf("  ATE RMSE %.4f m over %.1f m (%.3f %%)\n", rmse, length, length > 0 ? 100 * rmse / length : 0.0);
 

@@ -26,6 +26,7 @@ struct SequenceSpec {
   bool imu_noise = true;
   Eigen::Vector3d ba{0.05, -0.03, 0.02}, bg{0.01, -0.005, 0.008};
   int num_landmarks = 800;
+  double td_true = 0.0;       // image stamps lag the IMU clock: content at stamp + td_true
   int max_features = 0;       // > 0: at most this many per frame, tracked ones first (like KLT)
   unsigned seed = 9;
 };
@@ -64,6 +65,8 @@ class SyntheticSequence {
 
   e2vins::Config& config() { return config_; }
   const AnalyticMotion& motion() const { return motion_; }
+  const Eigen::Matrix3d& R_bc() const { return R_bc_; }
+  const Eigen::Vector3d& t_bc() const { return t_bc_; }
   double imuDt() const { return 1.0 / spec_.imu_rate; }
   const SequenceSpec& spec() const { return spec_; }
 
@@ -80,21 +83,24 @@ class SyntheticSequence {
   }
   bool isFrame(int k) const { return k % spec_.imu_per_frame == 0; }
 
+  // The frame stamped t (camera clock); its content is the scene at IMU time
+  // t + td_true. Feature velocities by central differences of the projection.
   e2vins::FeatureFrame frame(double t) {
-    const MotionState st = motion_.at(t);
     const double sigma = spec_.pixel_sigma_px / 376.0;
+    const double h = 1e-3;
     e2vins::FeatureFrame f;
     f.t = t;
     for (size_t id = 0; id < landmarks_.size(); ++id) {
-      const Eigen::Vector3d P_b = st.q.conjugate() * (landmarks_[id] - st.p);
-      const Eigen::Vector3d P_c = R_bc_.transpose() * (P_b - t_bc_);
-      if (P_c.z() < 0.5) continue;
-      const double x = P_c.x() / P_c.z(), y = P_c.y() / P_c.z();
-      if (std::abs(x) > 0.95 || std::abs(y) > 0.6) continue;
+      Eigen::Vector2d xy, xy_plus, xy_minus;
+      if (!project(id, t + spec_.td_true, &xy)) continue;
       e2vins::FeatureObservation o;
       o.id = static_cast<int64_t>(id);
-      o.x = x + sigma * unit_(rng_);
-      o.y = y + sigma * unit_(rng_);
+      if (project(id, t + spec_.td_true + h, &xy_plus) && project(id, t + spec_.td_true - h, &xy_minus)) {
+        o.vx = (xy_plus.x() - xy_minus.x()) / (2 * h);
+        o.vy = (xy_plus.y() - xy_minus.y()) / (2 * h);
+      }
+      o.x = xy.x() + sigma * unit_(rng_);
+      o.y = xy.y() + sigma * unit_(rng_);
       o.u = 376 * o.x + 376;
       o.v = 376 * o.y + 240;
       f.features.push_back(o);
@@ -110,6 +116,15 @@ class SyntheticSequence {
   }
 
  private:
+  bool project(size_t id, double t, Eigen::Vector2d* xy) const {
+    const MotionState st = motion_.at(t);
+    const Eigen::Vector3d P_b = st.q.conjugate() * (landmarks_[id] - st.p);
+    const Eigen::Vector3d P_c = R_bc_.transpose() * (P_b - t_bc_);
+    if (P_c.z() < 0.5) return false;
+    *xy = P_c.head<2>() / P_c.z();
+    return std::abs(xy->x()) <= 0.95 && std::abs(xy->y()) <= 0.6;
+  }
+
   SequenceSpec spec_;
   e2vins::Config config_;
   AnalyticMotion motion_;

@@ -4,9 +4,12 @@
 // in closed form, and a guard keeps the weights from collapsing.
 #pragma once
 
+#include <cstdint>
+#include <map>
 #include <vector>
 
 #include "e2vins/common/config.h"
+#include "e2vins/estimator/estimator.h"
 
 namespace e2vins {
 
@@ -46,5 +49,23 @@ struct WeightUpdate {
 // window until it does not.
 WeightUpdate updateWeights(const std::vector<FeatureWeightInput>& inputs, const WeightPriors& priors,
                            int min_effective_features);
+
+// One step (b) after a solve of the estimator (its WeightRound): S_i taken
+// per observation (mean robust cost), the guard over the features in the
+// solve, young features (scored, not yet solved) and features seen once
+// (event evidence only) given their weights too, so that they enter their
+// first solve with them.
+struct WeightRoundOutcome {
+  double largest_change = 0.0;  // over the features in the solve
+  bool guard_fired = false;
+  double lambda_static_used = 0.0;
+};
+WeightRoundOutcome applyWeightRound(const WeightRound& round, const Config& config, bool frame_has_events,
+                                    std::map<int64_t, FeatureWeightState>* weights);
+
+// The stopping rule of the alternation (DESIGN.md §3): solve again only if
+// the weights of solved features moved and the round still gained more than
+// 1 - alternating_converge of its cost.
+bool solveAgain(const WeightRound& round, const WeightRoundOutcome& outcome, const Config& config);
 
 }  // namespace e2vins

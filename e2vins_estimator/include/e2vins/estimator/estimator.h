@@ -14,6 +14,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -34,12 +35,14 @@ namespace e2vins {
 // are created when a feature enters the window, erased when it leaves.
 struct FeatureWeightState {
   double weight = 1.0;
-  double dynamicity = 0.0;  // smoothed event evidence d̄_i
-  int times_optimized = 0;  // n_i
+  double dynamicity = 0.0;  // d̄_i: copied each frame from the newest FeatureObservation::dynamicity
+  int times_optimized = 0;  // n_i: frames in which the feature was in the solve
 };
 
 struct EstimatorOptions {
-  bool deterministic = false;  // single-threaded Ceres
+  // Single-threaded Ceres and no wall-clock limit (max_solver_time ignored,
+  // max_num_iterations still applies): results independent of machine load.
+  bool deterministic = false;
   int num_threads = 2;         // used when not deterministic
 };
 
@@ -51,6 +54,7 @@ struct EstimatorResult {
   Eigen::Vector3d velocity = Eigen::Vector3d::Zero();
   bool keyframe = false;        // the second newest frame stayed
   double solve_ms = 0.0;        // Ceres time of this frame (all rounds)
+  double marginalization_ms = 0.0;  // building the prior when sliding
   int alternating_rounds = 0;
   int features = 0;             // features in the optimization
   std::string reset_reason;     // non-empty if the estimator reset on this frame
@@ -62,9 +66,14 @@ struct WeightRound {
   int round = 0;                 // 0-based solve index within this frame
   double initial_cost = 0.0;     // Ceres cost before / after this solve
   double final_cost = 0.0;
-  // Per feature in the solve: S_i = Σ_j rho(|r_ij|^2) of its unweighted
-  // reprojection residuals at the solved states.
+  // Per feature with a depth and at least two observations: S_i = Σ_j
+  // rho(|r_ij|^2) of its unweighted reprojection residuals at the solved
+  // states, and the number of residuals in that sum.
   std::map<int64_t, double> residual_costs;
+  std::map<int64_t, int> residual_terms;
+  // Of those, the ones too young to be in the solve: their weights do not
+  // move the states yet, but they enter their first solve with them.
+  std::set<int64_t> outside_solve;
 };
 
 // Called after every solve of a frame (also after the last allowed one, so
@@ -120,10 +129,11 @@ class Estimator {
   void solveOnce(double* solve_ms, int* num_features, WeightRound* round);
   void propagateLatest(const ImuSample& sample);
   double focalLength() const;
-  std::map<int64_t, double> visualCosts();
+  void visualCosts(WeightRound* round);
   bool detectFailure(std::string* reason) const;
   void slideWindow(bool marginalize_oldest);
   void shiftSlots(int from);
+  void dropSecondNewest();
   WindowPoses windowPosesForFeatures() const;
   void updateLatestState();
   void gaugeFix(const Eigen::Vector3d& p0, const Eigen::Quaterniond& q0);
@@ -141,7 +151,9 @@ class Estimator {
   double td_block_[1];
   double td_ = 0.0;
   Eigen::Vector3d gravity_;
+  Eigen::Vector3d init_gyro_bias_ = Eigen::Vector3d::Zero();  // centre of the bias prior
   bool initialized_ = false;
+  int solves_since_init_ = 0;
   bool last_keyframe_ = true;
   FeatureManager features_;
   std::map<int64_t, FeatureWeightState> weights_;

@@ -21,7 +21,10 @@ namespace e2vins {
 
 class Estimator;
 struct FeatureWeightState;
+struct WeightRound;
+struct EventStats;
 class EventFrontend;
+struct FeatureDepth;
 class FeatureTracker;
 class FeatureDynamicityTracker;
 
@@ -35,6 +38,13 @@ struct PipelineOptions {
   // Without any events for this long after the first frame, run on without
   // them (said once).
   double events_absent_after = 2.0;
+  // IMU gaps longer than this are bridged by interpolation (counted); longer
+  // than imu_gap_reset the states are not trusted and everything restarts.
+  double imu_gap_noted = 0.1;
+  double imu_gap_reset = 1.0;
+  // Event packets this far (s) from the IMU clock are dropped: one stray
+  // stamp would otherwise make every later event look backwards.
+  double max_event_offset = 1.0;
 };
 
 // What happened to one processed frame, for logs and publishers.
@@ -61,6 +71,7 @@ struct PipelineStats {
   bool initialized = false;
   double first_frame_t = -1.0, init_t = -1.0;
   DropCounters dropped;  // by kind; repaired/kept-but-noted kinds end in _kept
+  bool events_absent = false;  // an event topic was configured but never delivered
   std::vector<double> solve_ms;
 };
 
@@ -101,11 +112,15 @@ class Pipeline {
   FrameReport processImage(const PendingImage& image);
   FrameReport runEstimator(FeatureFrame frame, FrameReport report);
   void resetAll(const std::string& reason);
+  std::unique_ptr<Estimator> makeEstimator();
+  void countEventBufferDrops(const EventStats& before, const EventStats& after);
   void log(const std::string& line) { log_.push_back(line); }
   // Step (b) of the alternating optimization; true: solve the states again.
-  bool updateFeatureWeights(const std::map<int64_t, double>& costs, std::map<int64_t, FeatureWeightState>* weights);
-  // Body-frame velocity and median feature depth for translation compensation.
-  bool motionHint(Eigen::Vector3d* body_velocity, double* median_depth) const;
+  bool updateFeatureWeights(const WeightRound& round, std::map<int64_t, FeatureWeightState>* weights);
+  // Body-frame velocity, median landmark depth and the landmarks' pixels and
+  // depths in the event camera, for translation compensation.
+  bool motionHint(Eigen::Vector3d* body_velocity, double* median_depth,
+                  std::vector<FeatureDepth>* feature_depths) const;
   std::vector<FeatureWeightRecord> weightRecords(const FeatureFrame& frame) const;
 
   Config config_;
@@ -120,7 +135,9 @@ class Pipeline {
   std::deque<PendingImage> pending_;
   double last_imu_t_ = -1.0, last_event_t_ = -1.0;
   bool events_given_up_ = false;
+  uint64_t saturated_seen_ = 0;  // admission's saturated count already in stats_
   bool frame_has_events_ = false;
+  double last_frame_t_ = 0.0;  // TEMP
   bool guard_logged_this_frame_ = false;
   PipelineStats stats_;
   std::vector<std::string> log_;

@@ -29,6 +29,10 @@ struct EventFrontendParams {
   double max_imu_extrapolation = 0.02;  // s
   bool compensate_translation = true;   // when a motion hint is set
   int depth_grid_cell = 8;           // px, cell of the nearest-feature depth map
+  // Weight of the previous frames' evidence density in the running average
+  // (0 = none); frames further apart than temporal_max_gap restart it.
+  double temporal_smoothing = 0.6;
+  double temporal_max_gap = 0.2;     // s
   DynamicityParams dynamicity;
 };
 
@@ -44,6 +48,7 @@ struct EventFrontendResult {
   cv::Mat count;               // CV_32F compensated count image C
   cv::Mat mean_time;           // CV_32F T in [0, 1], 0 where no events
   cv::Mat dynamicity;          // CV_32F D in [0, 1]; all 0 unless enough_events
+  cv::Mat ego_displacement;    // CV_32F px the ego-motion moves static points over the window; empty if unknown
   size_t events_in_window = 0;
   size_t events_in_image = 0;  // after the warp
   bool enough_events = false;
@@ -104,6 +109,8 @@ class EventFrontend {
   Eigen::Vector3d body_velocity_ = Eigen::Vector3d::Zero();
   float median_inverse_depth_ = 0.0f;
   cv::Mat inverse_depth_;  // CV_32F per pixel, empty: use the median
+  cv::Mat previous_density_;  // running average of the evidence density B
+  double previous_t_ = -1e300;
 };
 
 }  // namespace e2vins

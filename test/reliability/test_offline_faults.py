@@ -1,0 +1,253 @@
+#!/usr/bin/python3
+"""Faulty bags through e2vins_offline (issue 8): every run exits 0, writes a
+trajectory without NaN, counts each fault by kind in summary.json, resets
+and re-initializes where the data demands it. One simulator bag, faults
+injected by tools/fault_inject, one runner call per group of faults that
+cannot disturb each other."""
+import math
+import os
+import shutil
+import sys
+import tempfile
+import unittest
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import reliability_util as ru  # noqa: E402
+
+WORK = tempfile.mkdtemp(prefix="e2vins_reliability_")
+
+
+def tearDownModule():
+    shutil.rmtree(WORK, ignore_errors=True)
+
+
+class FaultRun(unittest.TestCase):
+    """Subclasses set BASE, FAULTS, AT and optionally CONFIG overrides."""
+    BASE, FAULTS, AT, CONFIG = None, (), 3.0, {}
+
+    @classmethod
+    def setUpClass(cls):
+        if cls.BASE is None:
+            raise unittest.SkipTest("base class")
+        base = ru.base_sequence(cls.BASE)
+        work = os.path.join(WORK, cls.__name__)
+        os.makedirs(work)
+        cls.base_dir = base
+        cls.bag, cls.manifest = ru.inject(base, work, cls.FAULTS, cls.AT)
+        config = ru.config_with(base, os.path.join(work, "config"), **cls.CONFIG)
+        cls.out = ru.Run(config, cls.bag, os.path.join(work, "out"))
+        cls.t0 = cls.manifest["t0"]
+        shutil.rmtree(os.path.join(work, "faulty.bag"), ignore_errors=True)
+        if os.path.exists(cls.bag):
+            os.remove(cls.bag)  # the bags are big; the outputs are what we check
+
+    def injected(self, fault, key):
+        return self.manifest["faults"][fault][key]
+
+    def test_runs_cleanly(self):
+        self.assertEqual(self.out.returncode, 0, "\n".join(self.out.log[-20:]))
+        self.assertTrue(self.out.summary, "summary.json missing")
+        self.assertTrue(self.out.trajectory_written, "trajectory_tum.txt missing")
+        self.assertTrue(self.out.all_finite(), "NaN/Inf in trajectory_tum.txt")
+        self.assertTrue(self.out.summary["initialized"], "never initialized")
+        self.assertGreater(len(self.out.trajectory), 20)
+        self.assertEqual(self.out.summary["poses_written"], len(self.out.trajectory))
+
+    def assertPosesAfter(self, rel_time, at_least=10):
+        after = [t for t in self.out.pose_times() if t - self.t0 > rel_time]
+        self.assertGreaterEqual(len(after), at_least, "poses after t0+%.1f s: %d" % (rel_time, len(after)))
+
+
+class ImuAndImageValues(FaultRun):
+    """Bad values and stamps that are dropped (or kept and noted) one by one."""
+    BASE = "noev12"
+    FAULTS = ("imu_nan", "imu_inf", "imu_duplicate", "imu_backwards", "imu_saturated",
+              "image_wrong_size", "image_bad_encoding", "image_out_of_order", "image_truncated")
+
+    def test_imu_counts(self):
+        d = self.out.dropped
+        self.assertEqual(d.get("imu_not_finite"), self.injected("imu_nan", "samples") +
+                         self.injected("imu_inf", "samples"))
+        self.assertEqual(d.get("imu_duplicate_time"), self.injected("imu_duplicate", "samples"))
+        self.assertEqual(d.get("imu_backwards_time"), self.injected("imu_backwards", "samples"))
+        self.assertEqual(d.get("imu_saturated_kept"), self.injected("imu_saturated", "samples"))
+
+    def test_image_counts(self):
+        d = self.out.dropped
+        self.assertEqual(d.get("image_wrong_size"), self.injected("image_wrong_size", "images"))
+        self.assertEqual(d.get("image_bad_encoding"), self.injected("image_bad_encoding", "images"))
+        self.assertEqual(d.get("image_out_of_order"), self.injected("image_out_of_order", "swapped_pairs"))
+        self.assertEqual(d.get("image_truncated"), self.injected("image_truncated", "images"))
+        # The unsupported encodings are named in the log, one line each.
+        self.assertEqual(len(self.out.lines_with("unsupported image encoding 'fancy42'")), 1)
+
+    def test_nothing_else_lost(self):
+        expected = {"imu_not_finite", "imu_duplicate_time", "imu_backwards_time", "imu_saturated_kept",
+                    "image_wrong_size", "image_bad_encoding", "image_out_of_order", "image_truncated"}
+        self.assertEqual(set(self.out.dropped) - expected, set(), self.out.dropped)
+        self.assertEqual(self.out.summary["resets"], 0, self.out.summary["reset_reasons"])
+
+
+class ImuShortGap(FaultRun):
+    BASE, FAULTS = "noev12", ("imu_gap_short",)
+
+    def test_gap_bridged_without_reset(self):
+        self.assertEqual(self.out.dropped.get("imu_gap_bridged_kept"), 1, self.out.dropped)
+        self.assertNotIn("imu_gap_reset", self.out.dropped)
+        self.assertPosesAfter(self.AT + 0.5 + 2.0)
+
+
+class ImuLongGap(FaultRun):
+    BASE, FAULTS, AT = "noev12", ("imu_gap_long",), 2.5
+
+    def test_reset_and_reinitialize(self):
+        self.assertEqual(self.out.dropped.get("imu_gap_reset"), 1, self.out.dropped)
+        reasons = self.out.summary["reset_reasons"]
+        self.assertTrue(any("IMU gap of 5.0" in r for r in reasons), reasons)
+        self.assertEqual(len(self.out.lines_with("reset: IMU gap")), 1)
+        # The frames that waited through the gap are counted, not lost silently.
+        self.assertGreater(self.out.dropped.get("image_discarded_by_reset", 0), 0)
+        self.assertPosesAfter(self.AT + 5.0, at_least=5)
+
+
+class ImuHalfRate(FaultRun):
+    BASE, FAULTS = "noev6", ("imu_half_rate",)
+
+    def test_runs_at_100_hz(self):
+        self.assertEqual(self.out.summary["imu_samples"], 1201 - self.injected("imu_half_rate", "removed"))
+        self.assertEqual(self.out.summary["resets"], 0, self.out.summary["reset_reasons"])
+
+
+class ImageRgb8(FaultRun):
+    BASE, FAULTS = "noev6", ("image_rgb8",)
+
+    def test_converted_and_used(self):
+        self.assertEqual(self.out.dropped, {})
+        self.assertEqual(self.out.summary["images"], self.injected("image_rgb8", "images"))
+
+
+class ImageMono16(FaultRun):
+    BASE, FAULTS = "noev6", ("image_mono16",)
+
+    def test_converted_and_used(self):
+        self.assertEqual(self.out.dropped, {})
+        self.assertEqual(self.out.summary["images"], self.injected("image_mono16", "images"))
+
+
+class ImageMissing(FaultRun):
+    BASE, FAULTS, AT = "noev6", ("image_missing",), 2.5
+
+    def test_runs_on(self):
+        self.assertEqual(self.out.summary["images"], 121 - self.injected("image_missing", "removed"))
+        self.assertPosesAfter(self.AT + 1.0 + 1.0)
+
+
+class ImagesBlack(FaultRun):
+    """Three seconds of black frames: too few tracks, reset, re-initialize."""
+    BASE, FAULTS, AT = "noev12", ("image_black",), 4.0
+
+    def test_reset_once_with_reason(self):
+        reasons = self.out.summary["reset_reasons"]
+        self.assertGreaterEqual(self.out.summary["resets"], 1)
+        self.assertTrue(any("too few tracked features" in r for r in reasons), reasons)
+        # Logged once per reset, with the reason.
+        self.assertEqual(len(self.out.lines_with("reset: ")), self.out.summary["resets"])
+
+    def test_reinitialized_after_black(self):
+        self.assertPosesAfter(self.AT + 3.0, at_least=10)
+        black = [t for t in self.out.pose_times() if self.AT + 0.5 < t - self.t0 < self.AT + 3.0]
+        self.assertEqual(black, [], "poses published while the frames were black")
+
+
+class ImuGyroGlitch(FaultRun):
+    """One second of gyroscope 5 rad/s off: failure detected, reset, re-initialized."""
+    BASE, FAULTS, AT = "noev12", ("imu_gyro_glitch",), 4.0
+
+    def test_reset_once_with_reason(self):
+        reasons = self.out.summary["reset_reasons"]
+        self.assertGreaterEqual(len(reasons), 1)
+        self.assertTrue(all("jump" in r or "bias" in r or "tracked" in r for r in reasons), reasons)
+        self.assertEqual(len(self.out.lines_with("reset: ")), self.out.summary["resets"])
+
+    def test_reinitialized_after_glitch(self):
+        self.assertPosesAfter(self.AT + 1.0 + 2.0, at_least=10)
+
+
+def path_length(samples, t_from, t_to):
+    """Length of the polyline through the positions stamped in [t_from, t_to]."""
+    points = [p[:3] for t, p in samples if t_from <= t <= t_to]
+    return sum(math.dist(a, b) for a, b in zip(points, points[1:]))
+
+
+class ImuAccGlitch(FaultRun):
+    """One second of accelerometer 40 m/s^2 off. Known gap (reported to the
+    estimator owner): no failure is detected, the scale runs away (path ~10x
+    the truth) with sinking weights. Expected to fail until detectFailure
+    checks for it; then drop the decorator."""
+    BASE, FAULTS, AT = "noev12", ("imu_acc_glitch",), 4.0
+
+    @unittest.expectedFailure
+    def test_divergence_detected_or_avoided(self):
+        if self.out.summary["resets"] > 0:
+            return
+        truth = []
+        for line in ru.read_text(os.path.join(self.base_dir, "groundtruth.txt")).splitlines():
+            if line and not line.startswith("#"):
+                values = [float(v) for v in line.split()]
+                truth.append((values[0], values[1:]))
+        t_from, t_to = self.t0 + self.AT + 1.0, self.t0 + self.AT + 6.0
+        ratio = path_length(self.out.trajectory, t_from, t_to) / path_length(truth, t_from, t_to)
+        self.assertLess(ratio, 1.5, "path %.1fx the truth after the glitch, no reset" % ratio)
+
+
+class EventPackets(FaultRun):
+    BASE, AT = "ev6", 2.0
+    FAULTS = ("events_empty", "events_outside", "events_backwards", "events_far")
+
+    def test_counted_by_kind(self):
+        d = self.out.dropped
+        self.assertEqual(d.get("events_empty_packet"), self.injected("events_empty", "packets"))
+        self.assertEqual(d.get("events_out_of_sensor"), self.injected("events_outside", "events"))
+        self.assertEqual(d.get("events_backwards_time"), self.injected("events_backwards", "events"))
+        self.assertEqual(d.get("events_far_from_imu_time"), self.injected("events_far", "packets"))
+        self.assertFalse(self.out.summary["events_absent"])
+
+    def test_events_still_used_after_faults(self):
+        # A stray packet must not poison the buffer: dynamicity maps keep coming
+        # (one timing line per frame, events_ms > 0 after the faults).
+        timing = os.path.join(WORK, type(self).__name__, "out", "timing.csv")
+        rows = [l.split(",") for l in ru.read_text(timing).splitlines()[1:]]
+        late = [r for r in rows if float(r[0]) - self.t0 > self.AT + 1.0]
+        self.assertGreater(len(late), 10)
+        self.assertEqual(self.out.summary["event_packets"], 600 + 5 + 3)
+
+
+class EventTopicAbsent(FaultRun):
+    BASE, FAULTS = "ev6", ("events_none",)
+
+    def test_reported_once_and_runs_on(self):
+        self.assertTrue(self.out.summary["events_absent"])
+        self.assertEqual(len(self.out.lines_with("running on without events")), 1, self.out.log)
+        self.assertEqual(self.out.summary["event_packets"], 0)
+
+
+class LoopedBag(FaultRun):
+    """The bag appended to itself: stamps jump back 6 s, the run resets once."""
+    BASE, FAULTS = "noev6", ("loop",)
+
+    def test_reset_once(self):
+        self.assertEqual(self.out.summary["resets"], 1, self.out.summary["reset_reasons"])
+        self.assertIn("jumped back", self.out.summary["reset_reasons"][0])
+        self.assertEqual(len(self.out.lines_with("reset: ")), 1)
+
+    def test_reinitialized_on_second_pass(self):
+        times = self.out.pose_times()
+        jumps = [i for i in range(1, len(times)) if times[i] < times[i - 1]]
+        self.assertEqual(len(jumps), 1, "expected one jump back in the trajectory")
+        first_pass, second_pass = times[:jumps[0]], times[jumps[0]:]
+        self.assertGreater(len(second_pass), 0.8 * len(first_pass))
+        self.assertEqual(self.out.summary["images"], 2 * 121)
+
+
+if __name__ == "__main__":
+    unittest.main()
