@@ -32,14 +32,19 @@ constexpr double kRepropagateGyroBias = 0.01; // rad/s
 // Frames solved after initialization before extrinsic / td may move.
 constexpr int kCalibrationSettleSolves = 30;
 // Pixel noise of the visual residuals.
-constexpr double kPixelSigma = 1.5;
+static const double kPixelSigma = getenv("XPS") ? atof(getenv("XPS")) : 1.5;
 // Before initialization the window keeps frames at least this far apart
 // (s): a longer window makes the metric scale and gravity observable from
 // forward driving, whose accelerations are small over one second.
-static double kInitFrameSpacing = getenv("XSP") ? atof(getenv("XSP")) : 0.2;
+constexpr double kInitFrameSpacing = 0.2;
 // Iterations of the first solve after initialization, which pulls the
 // linear alignment's states to the full visual-inertial optimum (once).
-static int kInitRefineIterations = getenv("XIT") ? atoi(getenv("XIT")) : 30;
+constexpr int kInitRefineIterations = 30;
+
+// After each solve, features whose mean reprojection error exceeds this
+// (pixels) are dropped from the window (mode off only: with dynamicity
+// weights, large residuals are what the weights judge).
+constexpr double kOutlierReprojectionPx = 3.0;
 
 // Prior on the biases of the oldest window frame until a marginalization
 // prior carries that information: with little rotation, a tilted gravity and
@@ -303,6 +308,7 @@ EstimatorResult Estimator::processFrame(const FeatureFrame& frame) {
     return res;
   }
   features_.removeBadDepths();
+  if (config_.dynamicity_mode == DynamicityMode::kOff) removeReprojectionOutliers();
   res.initialized = true;
   res.pose_valid = true;
   res.pose.t = frame.t;
@@ -479,6 +485,9 @@ void Estimator::solveOnce(double* solve_ms, int* num_features, WeightRound* roun
   const bool refine_init = solves_since_init_ == 0;
   so.max_num_iterations =
       refine_init ? std::max(config_.max_num_iterations, kInitRefineIterations) : config_.max_num_iterations;
+  // Later alternating rounds start at the previous round's solution and only
+  // follow a change of weights: fewer iterations keep mode events cheap.
+  if (round->round > 0 && !refine_init) so.max_num_iterations = std::max(1, config_.max_num_iterations / 2);
   // A wall-clock limit makes results depend on machine load: not when deterministic.
   so.max_solver_time_in_seconds = options_.deterministic || refine_init ? 1e6 : config_.max_solver_time;
   so.num_threads = options_.deterministic ? 1 : std::max(1, options_.num_threads);
@@ -538,6 +547,33 @@ void Estimator::visualCosts(WeightRound* round) {
     round->residual_costs[f.id] = sum;
     round->residual_terms[f.id] = terms;
     if (!features_.usable(f, windowSize())) round->outside_solve.insert(f.id);
+  }
+}
+
+void Estimator::removeReprojectionOutliers() {
+  const double sqrt_info = focalLength() / kPixelSigma;
+  auto& tracks = features_.tracks();
+  for (auto it = tracks.begin(); it != tracks.end();) {
+    const FeatureTrack& f = it->second;
+    if (!features_.usable(f, windowSize()) || f.inv_depth <= 0) {
+      ++it;
+      continue;
+    }
+    double sum_px = 0.0;
+    int n = 0;
+    for (size_t k = 1; k < f.obs.size(); ++k) {
+      const int j = f.start_frame + static_cast<int>(k);
+      ReprojectionFactor factor(f.obs[0].pt, f.obs[k].pt, sqrt_info);
+      const double* params[] = {slots_[f.start_frame].pose, slots_[j].pose, extrinsic_, &f.inv_depth};
+      Eigen::Vector2d r;
+      if (!factor.Evaluate(params, r.data(), nullptr)) continue;
+      sum_px += r.norm() * kPixelSigma;  // residual is in units of kPixelSigma pixels
+      ++n;
+    }
+    if (n > 0 && sum_px / n > kOutlierReprojectionPx)
+      it = tracks.erase(it);
+    else
+      ++it;
   }
 }
 

@@ -4,7 +4,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <stdexcept>
 
 #include "e2vins/estimator/dynamicity_weights.h"
@@ -53,14 +52,6 @@ bool Pipeline::updateFeatureWeights(const WeightRound& round, std::map<int64_t, 
     log("weight guard: sum of weights below min_effective_features " +
         std::to_string(config_.min_effective_features) + ", lambda_static raised to " +
         std::to_string(outcome.lambda_static_used) + " for this window");
-  }
-  if (const char* dbg = std::getenv("E2VINS_W6_DEBUG")) {  // TEMP tuning dump
-    static FILE* f = std::fopen(dbg, "w");
-    for (const auto& kv : round.residual_costs)
-      std::fprintf(f, "%.9f,%lld,%d,%.5f,%d,%.4f,%d,%.4f\n", last_frame_t_, static_cast<long long>(kv.first),
-                   round.round, kv.second / std::max(1, round.residual_terms.at(kv.first)),
-                   round.residual_terms.at(kv.first), (*weights)[kv.first].dynamicity,
-                   static_cast<int>(round.outside_solve.count(kv.first)), (*weights)[kv.first].weight);
   }
   return solveAgain(round, outcome, config_);
 }
@@ -341,7 +332,6 @@ FrameReport Pipeline::processFeatures(FeatureFrame frame, const cv::Mat* dynamic
 
 FrameReport Pipeline::runEstimator(FeatureFrame frame, FrameReport report) {
   frame_has_events_ = !report.dynamicity.empty();
-  last_frame_t_ = frame.t;  // TEMP
   guard_logged_this_frame_ = false;
   const EstimatorResult result = estimator_->processFrame(frame);
   ++stats_.frames_processed;

@@ -47,6 +47,10 @@ class Writer {
     std::memcpy(out_->data() + at, &value, sizeof(T));  // ROS 1 wire format is little-endian
   }
   void putTime(double t) {
+    // ROS time is unsigned 32-bit seconds: clamp, since casting anything
+    // outside that range (or NaN) is undefined behaviour.
+    if (!(t >= 0.0)) t = 0.0;
+    if (t > 4294967295.0) t = 4294967295.0;
     const double sec = std::floor(t);
     uint32_t nsec = static_cast<uint32_t>(std::llround((t - sec) * 1e9));
     uint32_t whole = static_cast<uint32_t>(sec);

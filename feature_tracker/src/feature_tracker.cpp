@@ -13,6 +13,9 @@ namespace {
 
 const cv::Size kKltWindow(21, 21);
 constexpr int kKltLevels = 3;
+// The backward check starts at the original position, so it only has to
+// undo sub-pixel drift: two pyramid levels are plenty and cost less.
+constexpr int kBackwardKltLevels = 1;
 constexpr double kForwardBackwardTolerance = 0.5;  // px
 constexpr int kBorder = 1;                         // px kept clear at the image edge
 constexpr double kCornerQuality = 0.01;
@@ -142,7 +145,7 @@ std::vector<FeatureTracker::Track> FeatureTracker::followTracks(
     // lands back on it, a drifted one does not.
     back_pts = prev_pts;
     cv::calcOpticalFlowPyrLK(pyramid, prev_pyramid_, cur_pts, back_pts, back_status, error,
-                             kKltWindow, kKltLevels, criteria, cv::OPTFLOW_USE_INITIAL_FLOW);
+                             kKltWindow, kBackwardKltLevels, criteria, cv::OPTFLOW_USE_INITIAL_FLOW);
   }
 
   survivors.reserve(tracks_.size());

@@ -1,7 +1,10 @@
 // Initialization on simulator data (issue 4): the simulator's ROS-free core
 // renders a few seconds of a level-none street drive, the KLT tracker and the
-// estimator run on it, and the first initialized window is compared with the
-// ground truth: metric scale within 2 %, gravity direction within 1 deg.
+// estimator run on it, and the first initialized window (alignment plus the
+// first visual-inertial solve, as the estimator outputs it) is compared with
+// the ground truth: metric scale (similarity alignment of the window
+// positions) within 2 %, gravity direction (world z seen from the first
+// window frame's body) within 1 deg, and initialization by 3 s.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -52,8 +55,7 @@ struct InitOutcome {
   std::vector<TimedPose> window;    // the first initialized window
 };
 
-InitOutcome runUntilInitialized(const sim::SequenceGenerator& gen, const MemorySink& sink,
-                                const Config& config) {
+InitOutcome runUntilInitialized(const MemorySink& sink, const Config& config) {
   FeatureTracker tracker(config, 0);
   EstimatorOptions options;
   options.deterministic = true;
@@ -76,7 +78,6 @@ InitOutcome runUntilInitialized(const sim::SequenceGenerator& gen, const MemoryS
       return out;
     }
   }
-  (void)gen;
   return out;
 }
 
@@ -112,7 +113,7 @@ TEST_P(InitOnSimulator, RecoversScaleWithin2PercentAndGravityWithin1Degree) {
   const Config config = loadConfig((dir / "config" / "e2vins.yaml").string());
   fs::remove_all(dir);
 
-  const InitOutcome init = runUntilInitialized(gen, sink, config);
+  const InitOutcome init = runUntilInitialized(sink, config);
   ASSERT_TRUE(init.initialized) << "no initialization within " << options.duration << " s";
   EXPECT_LE(init.init_time, 3.0) << "initialized only at t = " << init.init_time << " s";
   ASSERT_GE(init.window.size(), 3u);

@@ -212,9 +212,10 @@ class EventPackets(FaultRun):
         self.assertEqual(d.get("events_far_from_imu_time"), self.injected("events_far", "packets"))
         self.assertFalse(self.out.summary["events_absent"])
 
-    def test_events_still_used_after_faults(self):
-        # A stray packet must not poison the buffer: dynamicity maps keep coming
-        # (one timing line per frame, events_ms > 0 after the faults).
+    def test_frames_go_on_after_faults(self):
+        # The far-future packet must not poison the buffer (then every later
+        # event would count as backwards, see the exact count above) and
+        # frames keep being processed after the faults.
         timing = os.path.join(WORK, type(self).__name__, "out", "timing.csv")
         rows = [l.split(",") for l in ru.read_text(timing).splitlines()[1:]]
         late = [r for r in rows if float(r[0]) - self.t0 > self.AT + 1.0]

@@ -40,12 +40,16 @@ for f in "$REPO"/config/*/*_mono_imu.yaml; do
   sed -E 's/^(cam0_calib|event_calib):.*/\1: "cam0.yaml"/' "$f" >"$WORK/config/$(basename "$f")"
 done
 
+# An absurd allocation (e.g. a matrix with rows: 10^9 in a config) returns
+# null as plain malloc would, and OpenCV turns that into an exception the
+# loader reports; without this ASan aborts on the request itself.
+export ASAN_OPTIONS=allocator_may_return_null=1:detect_leaks=1
 status=0
 for target in fuzz_event_codec fuzz_config; do
   corpus="$WORK/events"; [ $target = fuzz_config ] && corpus="$WORK/config"
   log="$WORK/$target.log"
   if [ ! -x "$BIN/$target" ]; then echo "$target: not built (see $FUZZ_BUILD.build.log)"; status=1; continue; fi
-  if "$BIN/$target" -max_total_time="$SECONDS_EACH" -max_len=4096 -timeout=10 -rss_limit_mb=2048 \
+  if "$BIN/$target" -max_total_time="$SECONDS_EACH" -max_len=4096 -timeout=10 -rss_limit_mb=2048 -malloc_limit_mb=131072 \
        -print_final_stats=1 -artifact_prefix="$FUZZ_BUILD/$target-" "$corpus" >"$log" 2>&1; then
     runs=$(sed -nE 's/^stat::number_of_executed_units: *([0-9]+)/\1/p' "$log" | tail -1)
     rate=$(awk -v r="${runs:-0}" -v s="$SECONDS_EACH" 'BEGIN { printf "%.0f", r / s }')

@@ -2,13 +2,18 @@
 // simulator sequence folder with the TRUE motion, separating front-end
 // quality from estimator quality (issue 5).
 //   e2vins_dynamicity_auc --seq DIR [--hint none|median|planes|tracks|tracks-median]
-//                         [--start S] [--dump DIR]
+//                         [--start S] [--dump DIR] [--legacy] [--smoothing A] [--spread F]
+//                         [--radius R] [--gain G] [--offset O] [--no-translation]
 // Reads DIR/config/e2vins.yaml, DIR/sequence.bag, DIR/groundtruth.txt,
-// DIR/masks/<t ns>.png and prints one line: the ROC AUC of D against the masks.
+// DIR/masks/<t ns>.png and prints the ROC AUC of D against the masks, then the
+// front end's CPU time per frame.
 // Hints: none = rotation only; median = true velocity + median depth of the
 // street-plane model; planes = per-pixel plane-model depth; tracks = depth of
 // KLT tracks triangulated with the true poses (what the estimator provides);
-// tracks-median = their median only.
+// tracks-median = their median only. --dump DIR writes D as <t ns>.png (as
+// e2vins_offline --dump-dynamicity does), raw_<t ns>.f32 planes for offline
+// analysis and a count/T/D/mask panel every 20 frames. --legacy and the
+// other tuning flags override EventFrontendParams for comparisons.
 #include <cmath>
 #include <ctime>
 #include <cstdio>
@@ -46,7 +51,20 @@ struct Options {
   std::string seq, dump;
   Hint hint = Hint::kTracks;
   double start = 0.0;  // s after the first frame before frames are scored
+  EventFrontendParams params;
 };
+
+// The map as it was before the spatial and temporal refinements (issue 5
+// baseline), for comparison: per-pixel metric only.
+EventFrontendParams legacyParams() {
+  EventFrontendParams p;
+  p.temporal_smoothing = 0.0;
+  p.dynamicity.smooth_radius = 3;
+  p.dynamicity.gain = 8.0;
+  p.dynamicity.offset = 0.6;
+  p.dynamicity.spread = 0.0;
+  return p;
+}
 
 bool parseHint(const std::string& s, Hint* hint) {
   static const std::map<std::string, Hint> names = {{"none", Hint::kNone},
@@ -163,7 +181,7 @@ int run(const Options& options) {
   const Config config = loadConfig(options.seq + "/config/e2vins.yaml");
   const PoseTruth truth(options.seq + "/groundtruth.txt");
   const StreetPlanes planes = readStreetPlanes(options.seq + "/meta.json");
-  EventFrontend frontend(config);
+  EventFrontend frontend(config, options.params);
   const CameraModel& camera = *config.cameras.at(0).model;
   const Eigen::Matrix4d body_T_cam = config.cameras.at(0).body_T_cam;
   const bool use_tracks = options.hint == Hint::kTracks || options.hint == Hint::kTracksMedian;
@@ -312,6 +330,13 @@ int main(int argc, char** argv) {
     if (arg == "--seq" && has_value) options.seq = argv[++i];
     else if (arg == "--dump" && has_value) options.dump = argv[++i];
     else if (arg == "--start" && has_value) options.start = std::atof(argv[++i]);
+    else if (arg == "--legacy") options.params = legacyParams();
+    else if (arg == "--smoothing" && has_value) options.params.temporal_smoothing = std::atof(argv[++i]);
+    else if (arg == "--spread" && has_value) options.params.dynamicity.spread = std::atof(argv[++i]);
+    else if (arg == "--radius" && has_value) options.params.dynamicity.smooth_radius = std::atoi(argv[++i]);
+    else if (arg == "--gain" && has_value) options.params.dynamicity.gain = std::atof(argv[++i]);
+    else if (arg == "--offset" && has_value) options.params.dynamicity.offset = std::atof(argv[++i]);
+    else if (arg == "--no-translation") options.params.compensate_translation = false;
     else if (arg == "--hint" && has_value) {
       if (!parseHint(argv[++i], &options.hint)) {
         std::cerr << "e2vins_dynamicity_auc: --hint: expected none|median|planes|tracks|tracks-median, got "
@@ -320,7 +345,9 @@ int main(int argc, char** argv) {
       }
     } else {
       std::cerr << "usage: e2vins_dynamicity_auc --seq DIR [--hint none|median|planes|tracks|tracks-median] "
-                   "[--start S] [--dump DIR]\n";
+                   "[--start S] [--dump DIR]\n"
+                   "       [--legacy] [--smoothing A] [--spread F] [--radius R] [--gain G] [--offset O] "
+                   "[--no-translation]\n";
       return 2;
     }
   }

@@ -1,9 +1,11 @@
 // Sliding-window monocular visual-inertial estimator (DESIGN.md §3): a
 // window of window_size + 1 frames with IMU preintegrations between them,
-// visual initialization when the window is first full, then per frame a
+// visual initialization when the window is first full (before that, frames
+// are kept about 0.2 s apart so the window spans ~2 s), then per frame a
 // Ceres solve over prior + IMU + weighted inverse-depth reprojection factors,
 // marginalization of the oldest frame (when the second newest is a keyframe)
-// or dropping of the second newest, failure detection with reset, and IMU
+// or dropping of the second newest, removal of features with large
+// reprojection errors (mode off), failure detection with reset, and IMU
 // propagation of the latest state at IMU rate.
 //
 // Not thread-safe: one owner feeds it in timestamp order.
@@ -131,6 +133,7 @@ class Estimator {
   double focalLength() const;
   void visualCosts(WeightRound* round);
   bool detectFailure(std::string* reason) const;
+  void removeReprojectionOutliers();
   void slideWindow(bool marginalize_oldest);
   void shiftSlots(int from);
   void dropSecondNewest();

@@ -137,7 +137,6 @@ class Pipeline {
   bool events_given_up_ = false;
   uint64_t saturated_seen_ = 0;  // admission's saturated count already in stats_
   bool frame_has_events_ = false;
-  double last_frame_t_ = 0.0;  // TEMP
   bool guard_logged_this_frame_ = false;
   PipelineStats stats_;
   std::vector<std::string> log_;
