@@ -32,7 +32,7 @@ constexpr double kRepropagateGyroBias = 0.01; // rad/s
 // Frames solved after initialization before extrinsic / td may move.
 constexpr int kCalibrationSettleSolves = 30;
 // Pixel noise of the visual residuals.
-static const double kPixelSigma = getenv("XPS") ? atof(getenv("XPS")) : 1.5;
+constexpr double kPixelSigma = 1.5;
 // Before initialization the window keeps frames at least this far apart
 // (s): a longer window makes the metric scale and gravity observable from
 // forward driving, whose accelerations are small over one second.

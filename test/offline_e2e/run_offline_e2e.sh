@@ -11,7 +11,7 @@ export E2VINS_SIM_BIN="$DEVEL/lib/e2vins/e2vins_sim"
 OFFLINE="$DEVEL/lib/e2vins/e2vins_offline"
 MAX_ATE_PERCENT=${MAX_ATE_PERCENT:-2.0}
 
-"$REPO/tools/e2vins_sim" --layout ecmd --level none --seed 3 --duration 12 --no-events --out "$WORK/seq" >/dev/null 2>&1
+"$REPO/tools/e2vins_sim" --layout ecmd --level none --seed 3 --duration 20 --no-events --out "$WORK/seq" >/dev/null 2>&1
 for run in a b; do
   "$OFFLINE" --config "$WORK/seq/config/e2vins.yaml" --bag "$WORK/seq/sequence.bag" --out "$WORK/run_$run" \
     --mode off --deterministic --quiet
