@@ -48,8 +48,8 @@ td: 0.0
 event_window: 0.03
 event_momentum: 0.7
 dyn_mask_thresh: 0.6
-lambda_static: 2.0
-lambda_event: 1.0
+lambda_static: 0.5
+lambda_event: 4.0
 lambda_momentum: 0.2
 alternating_max_iter: 3
 alternating_converge: 0.9

@@ -84,7 +84,7 @@ TEST_F(ConfigTest, ValidConfigLoadsItsValues) {
   EXPECT_DOUBLE_EQ(c.acc_n, 0.08);
   EXPECT_DOUBLE_EQ(c.gyr_w, 2e-6);
   EXPECT_DOUBLE_EQ(c.lambda_static, 3.5);
-  EXPECT_DOUBLE_EQ(c.lambda_event, 1.0);
+  EXPECT_DOUBLE_EQ(c.lambda_event, 4.0);  // default
   EXPECT_EQ(c.dynamicity_mode, DynamicityMode::kEvents);  // default with an event topic
   ASSERT_EQ(c.cameras.size(), 1u);
   EXPECT_EQ(c.cameras[0].calib_file, dir_ + "/calib/cam0.yaml");

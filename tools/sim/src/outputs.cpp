@@ -138,7 +138,7 @@ void writeConfigFiles(const std::string& out_dir, const SequenceGenerator& g) {
     << "event_topic: " << quoted(o.events ? l.event_topic : "") << "\n"
     << "event_window: 0.03\nevent_momentum: 0.7\ndyn_mask_thresh: 0.6\n"
     << "dynamicity_mode: \"events\"\n"
-    << "lambda_static: 2.0\nlambda_event: 1.0\nlambda_momentum: 0.2\n"
+    << "lambda_static: 0.5\nlambda_event: 4.0\nlambda_momentum: 0.2\n"
     << "alternating_max_iter: 3\nalternating_converge: 0.9\n"
     << "margin_weight_thresh: 0.1\nmin_effective_features: 20\n\n"
     << "# The frames-to-events converter (synth_* keys) keeps its defaults; the\n"

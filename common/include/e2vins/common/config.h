@@ -85,8 +85,8 @@ struct Config {
   double event_momentum = 0.7;
   double dyn_mask_thresh = 0.6;
   DynamicityMode dynamicity_mode = DynamicityMode::kEvents;
-  double lambda_static = 2.0;
-  double lambda_event = 1.0;
+  double lambda_static = 0.5;  // tuned on ecmd high/none (issue 6)
+  double lambda_event = 4.0;
   double lambda_momentum = 0.2;
   int alternating_max_iter = 3;
   double alternating_converge = 0.9;

@@ -14,8 +14,8 @@
 namespace e2vins {
 
 struct WeightPriors {
-  double lambda_static = 2.0;
-  double lambda_event = 1.0;
+  double lambda_static = 0.5;
+  double lambda_event = 4.0;
   double lambda_momentum = 0.2;
 };
 
