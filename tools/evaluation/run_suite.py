@@ -320,7 +320,8 @@ def make_jobs(seqs, modes, args):
                    "--config", os.path.join(seq_dir, "config", "e2vins.yaml"),
                    "--bag", os.path.join(seq_dir, "sequence.bag"),
                    "--out", out_dir, "--mode", mode, "--deterministic"]
-            if args.dump_dynamicity:
+            # Only mode events runs the event front end, so only it has maps.
+            if args.dump_dynamicity and mode == "events":
                 cmd += ["--dump-dynamicity", os.path.join(out_dir, "dynamicity")]
             cmd += list(args.runner_arg)
             jobs.append(Job(seq_dir, name, mode, out_dir, cmd))
