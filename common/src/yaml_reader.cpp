@@ -95,6 +95,12 @@ Eigen::MatrixXd YamlReader::requireMatrix(const std::string& key, int rows, int 
   markRead(key);
   const cv::FileNode n = node(key);
   if (n.empty()) fail(key, "missing required key");
+  // Check the declared size before OpenCV allocates it: a hostile "rows:
+  // 1000000000" must be an error, not a huge allocation.
+  if (n.isMap() && n["rows"].isInt() && n["cols"].isInt() &&
+      (static_cast<int>(n["rows"]) != rows || static_cast<int>(n["cols"]) != cols))
+    fail(key, "expected a " + std::to_string(rows) + "x" + std::to_string(cols) + " matrix, got " +
+                  std::to_string(static_cast<int>(n["rows"])) + "x" + std::to_string(static_cast<int>(n["cols"])));
   cv::Mat mat;
   try {
     n >> mat;

@@ -124,6 +124,9 @@ TEST_F(ConfigTest, WrongTypeIsNamed) {
   keys = validKeys();
   keys["body_T_cam0"] = "[1, 2, 3]";
   expectError(keys, "body_T_cam0");
+  // A declared size far beyond 4x4 is refused before anything is allocated.
+  keys["body_T_cam0"] = "!!opencv-matrix\n   rows: 1000000000\n   cols: 4\n   dt: d\n   data: [0.]";
+  EXPECT_NE(expectError(keys, "body_T_cam0").find("4x4"), std::string::npos);
 }
 
 TEST_F(ConfigTest, OutOfRangeValueIsNamed) {
