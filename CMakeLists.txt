@@ -26,7 +26,7 @@ catkin_package()
 
 # Libraries under common/, feature_tracker/, event_frontend/, e2vins_estimator/
 # are ROS-free; only targets built from a nodes/ folder or tools/ link ROS.
-set(E2VINS_ROS_INCLUDE_DIRS ${catkin_INCLUDE_DIRS})
+set(E2VINS_ROS_INCLUDE_DIRS ${catkin_INCLUDE_DIRS} ${PROJECT_SOURCE_DIR}/common/nodes)
 set(E2VINS_ROS_LIBRARIES ${catkin_LIBRARIES})
 
 add_subdirectory(common)

@@ -20,6 +20,7 @@
 #include "feature_msg.h"
 #include "image_msg_check.h"
 #include "e2vins/common/config.h"
+#include "node_config.h"
 #include "e2vins/estimator/pipeline.h"
 #include "e2vins/feature_tracker/grayscale.h"
 #include "e2vins/estimator/weights_image.h"
@@ -228,22 +229,8 @@ class EstimatorNode {
 int main(int argc, char** argv) {
   ros::init(argc, argv, "e2vins_estimator");
   ros::NodeHandle nh, pnh("~");
-  std::string config_file;
-  if (!pnh.getParam("config_file", config_file) || config_file.empty()) {
-    ROS_FATAL("e2vins_estimator: private parameter ~config_file is not set");
-    return 1;
-  }
   e2vins::Config config;
-  try {
-    config = e2vins::loadConfig(config_file);
-  } catch (const e2vins::ConfigError& e) {
-    ROS_FATAL("%s", e.what());
-    return 1;
-  } catch (const std::exception& e) {
-    ROS_FATAL("%s: %s", config_file.c_str(), e.what());
-    return 1;
-  }
-  for (const std::string& warning : config.warnings) ROS_WARN("e2vins_estimator: %s", warning.c_str());
+  if (!e2vins::loadNodeConfig(pnh, "e2vins_estimator", &config)) return 1;
   std::string mode;
   if (pnh.getParam("mode", mode) && !e2vins::parseDynamicityMode(mode, &config.dynamicity_mode)) {
     ROS_FATAL("e2vins_estimator: ~mode: expected off, residual or events, got '%s'", mode.c_str());

@@ -16,6 +16,7 @@
 #include <topic_tools/shape_shifter.h>
 
 #include "e2vins/common/config.h"
+#include "node_config.h"
 #include "e2vins/event_frontend/event_codec.h"
 #include "e2vins/event_frontend/event_frontend.h"
 
@@ -211,24 +212,8 @@ class EventFrontendNode {
 int main(int argc, char** argv) {
   ros::init(argc, argv, "event_frontend");
   ros::NodeHandle nh, pnh("~");
-  std::string config_file;
-  if (!pnh.getParam("config_file", config_file) || config_file.empty()) {
-    ROS_FATAL("event_frontend: private parameter ~config_file is not set");
-    return 1;
-  }
   e2vins::Config config;
-  try {
-    config = e2vins::loadConfig(config_file);
-  } catch (const e2vins::ConfigError& e) {
-    ROS_FATAL("%s", e.what());
-    return 1;
-  } catch (const std::exception& e) {
-    ROS_FATAL("%s: %s", config_file.c_str(), e.what());
-    return 1;
-  }
-  for (const std::string& key : config.unknown_keys)
-    ROS_WARN("%s: unknown key %s", config.source_file.c_str(), key.c_str());
-  for (const std::string& w : config.warnings) ROS_WARN("%s", w.c_str());
+  if (!e2vins::loadNodeConfig(pnh, "event_frontend", &config)) return 1;
   if (!config.hasEvents()) {
     ROS_WARN("%s: event_topic is empty: the event front end publishes nothing",
              config.source_file.c_str());

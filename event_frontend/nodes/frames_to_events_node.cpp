@@ -11,6 +11,7 @@
 #include <topic_tools/shape_shifter.h>
 
 #include "e2vins/common/config.h"
+#include "node_config.h"
 #include "e2vins/event_frontend/frames_to_events.h"
 #include "event_message.h"
 #include "image_message_frame.h"
@@ -94,25 +95,8 @@ class FramesToEventsNode {
 int main(int argc, char** argv) {
   ros::init(argc, argv, "frames_to_events");
   ros::NodeHandle nh("~");
-  std::string config_file;
-  if (!nh.getParam("config_file", config_file) || config_file.empty()) {
-    ROS_FATAL("frames_to_events: private parameter ~config_file is not set");
-    return 1;
-  }
   e2vins::Config config;
-  try {
-    config = e2vins::loadConfig(config_file);
-  } catch (const e2vins::ConfigError& e) {
-    ROS_FATAL("%s", e.what());
-    return 1;
-  } catch (const std::exception& e) {
-    ROS_FATAL("%s: %s", config_file.c_str(), e.what());
-    return 1;
-  }
-  for (const std::string& key : config.unknown_keys) {
-    ROS_WARN("%s: unknown key '%s' ignored", config_file.c_str(), key.c_str());
-  }
-  for (const std::string& w : config.warnings) ROS_WARN("%s", w.c_str());
+  if (!e2vins::loadNodeConfig(nh, "frames_to_events", &config)) return 1;
 
   e2vins::NodeOptions options;
   const std::string type = nh.param<std::string>("message_type", "dvs");
@@ -139,7 +123,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   if (config.image0_topic.empty()) {
-    ROS_FATAL("%s: image0_topic is empty", config_file.c_str());
+    ROS_FATAL("%s: image0_topic is empty", config.source_file.c_str());
     return 1;
   }
   ros::NodeHandle topics;  // config topics are resolved in the node's namespace, not under ~

@@ -10,6 +10,7 @@
 #include <sensor_msgs/PointCloud.h>
 
 #include "e2vins/common/config.h"
+#include "node_config.h"
 #include "e2vins/feature_tracker/feature_tracker.h"
 #include "e2vins/feature_tracker/grayscale.h"
 #include "feature_msg.h"
@@ -199,25 +200,8 @@ class FeatureTrackerNode {
 int main(int argc, char** argv) {
   ros::init(argc, argv, "feature_tracker");
   ros::NodeHandle nh, pnh("~");
-  std::string config_file;
-  if (!pnh.getParam("config_file", config_file) || config_file.empty()) {
-    ROS_FATAL("feature_tracker: private parameter ~config_file is not set");
-    return 1;
-  }
   e2vins::Config config;
-  try {
-    config = e2vins::loadConfig(config_file);
-  } catch (const e2vins::ConfigError& e) {
-    ROS_FATAL("%s", e.what());
-    return 1;
-  } catch (const std::exception& e) {
-    ROS_FATAL("%s: %s", config_file.c_str(), e.what());
-    return 1;
-  }
-  for (const std::string& key : config.unknown_keys) {
-    ROS_WARN("%s: unknown key '%s' ignored", config_file.c_str(), key.c_str());
-  }
-  for (const std::string& w : config.warnings) ROS_WARN("%s", w.c_str());
+  if (!e2vins::loadNodeConfig(pnh, "feature_tracker", &config)) return 1;
   try {
     e2vins::FeatureTrackerNode node(nh, pnh, config);
     ros::spin();
