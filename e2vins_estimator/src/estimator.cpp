@@ -20,8 +20,10 @@ namespace {
 // Failure thresholds (DESIGN.md §3 "failure detection").
 constexpr double kMaxAccBias = 2.5;      // m/s^2
 constexpr double kMaxGyroBias = 1.0;     // rad/s
-constexpr double kMaxPositionJump = 5.0; // m between prediction and solve
-constexpr double kMaxRotationJump = 50.0 * M_PI / 180.0;
+constexpr double kMaxPositionJump = 2.0; // m between IMU prediction and solve
+// Vision correcting the IMU prediction by more than this means they disagree:
+// a gyro fault, not motion (normal corrections stay below a few degrees).
+constexpr double kMaxRotationJump = 15.0 * M_PI / 180.0;
 constexpr int kMinTrackedFeatures = 5;
 // IMU factors over longer gaps are not trusted (bias walk dominates).
 constexpr double kMaxImuInterval = 10.0;

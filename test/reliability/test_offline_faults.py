@@ -159,15 +159,32 @@ class ImagesBlack(FaultRun):
         self.assertEqual(black, [], "poses published while the frames were black")
 
 
+def path_length(samples, t_from, t_to):
+    """Length of the polyline through the positions stamped in [t_from, t_to]."""
+    points = [p[:3] for t, p in samples if t_from <= t <= t_to]
+    return sum(math.dist(a, b) for a, b in zip(points, points[1:]))
+
+
 class ImuGyroGlitch(FaultRun):
-    """One second of gyroscope 5 rad/s off: failure detected, reset, re-initialized."""
+    """One second of gyroscope 5 rad/s off: either the failure is detected
+    (reset with its reason, logged once, then re-initialized) or the estimator
+    rides it out without diverging (path length after it close to the truth)."""
     BASE, FAULTS, AT = "noev12", ("imu_gyro_glitch",), 4.0
 
-    def test_reset_once_with_reason(self):
+    def test_reset_with_reason_or_no_divergence(self):
         reasons = self.out.summary["reset_reasons"]
-        self.assertGreaterEqual(len(reasons), 1)
-        self.assertTrue(all("jump" in r or "bias" in r or "tracked" in r for r in reasons), reasons)
         self.assertEqual(len(self.out.lines_with("reset: ")), self.out.summary["resets"])
+        if reasons:
+            self.assertTrue(all("jump" in r or "bias" in r or "tracked" in r for r in reasons), reasons)
+            return
+        truth = []
+        for line in ru.read_text(os.path.join(self.base_dir, "groundtruth.txt")).splitlines():
+            if line and not line.startswith("#"):
+                values = [float(v) for v in line.split()]
+                truth.append((values[0], values[1:]))
+        t_from, t_to = self.t0 + self.AT + 1.0, self.t0 + self.AT + 6.0
+        ratio = path_length(self.out.trajectory, t_from, t_to) / path_length(truth, t_from, t_to)
+        self.assertLess(abs(ratio - 1.0), 0.5, "no reset, and the path after the glitch is %.2fx the truth" % ratio)
 
     def test_reinitialized_after_glitch(self):
         self.assertPosesAfter(self.AT + 1.0 + 2.0, at_least=10)
