@@ -25,6 +25,18 @@ constexpr double kMaxPositionJump = 2.0; // m between IMU prediction and solve
 // a gyro fault, not motion (normal corrections stay below a few degrees).
 constexpr double kMaxRotationJump = 15.0 * M_PI / 180.0;
 constexpr int kMinTrackedFeatures = 5;
+
+// The first and the k-th observation of a track, with what the td factor needs.
+ReprojectionObservation observationPair(const FeatureTrack& f, size_t k) {
+  ReprojectionObservation o;
+  o.pt_i = f.obs[0].pt;
+  o.pt_j = f.obs[k].pt;
+  o.vel_i = f.obs[0].vel;
+  o.vel_j = f.obs[k].vel;
+  o.td_i = f.obs[0].td;
+  o.td_j = f.obs[k].td;
+  return o;
+}
 // IMU factors over longer gaps are not trusted (bias walk dominates).
 constexpr double kMaxImuInterval = 10.0;
 // Re-integrate an interval when the bias estimate moved this far from its
@@ -462,13 +474,7 @@ void Estimator::solveOnce(double* solve_ms, int* num_features, WeightRound* roun
     for (size_t k = 1; k < f.obs.size(); ++k) {
       const int j = i + static_cast<int>(k);
       if (config_.estimate_td) {
-        ReprojectionObservation o;
-        o.pt_i = f.obs[0].pt;
-        o.pt_j = f.obs[k].pt;
-        o.vel_i = f.obs[0].vel;
-        o.vel_j = f.obs[k].vel;
-        o.td_i = f.obs[0].td;
-        o.td_j = f.obs[k].td;
+        const ReprojectionObservation o = observationPair(f, k);
         problem.AddResidualBlock(store.keep(new ReprojectionTdFactor(o, sqrt_info)), loss,
                                  slots_[i].pose, slots_[j].pose, extrinsic_, &f.inv_depth, td_block_);
       } else {
@@ -665,13 +671,7 @@ void Estimator::slideWindow(bool marginalize_oldest) {
           MarginalizationResidual r;
           r.loss = loss;
           if (config_.estimate_td) {
-            ReprojectionObservation o;
-            o.pt_i = f.obs[0].pt;
-            o.pt_j = f.obs[k].pt;
-            o.vel_i = f.obs[0].vel;
-            o.vel_j = f.obs[k].vel;
-            o.td_i = f.obs[0].td;
-            o.td_j = f.obs[k].td;
+            const ReprojectionObservation o = observationPair(f, k);
             r.cost = store.keep(new ReprojectionTdFactor(o, sqrt_info));
             r.blocks = {slots_[0].pose, slots_[k].pose, extrinsic_, &f.inv_depth, td_block_};
           } else {
