@@ -48,10 +48,10 @@ td: 0.0
 # e2vins: event-based dynamicity (DESIGN.md §4)
 event_window: 0.03
 event_momentum: 0.7
-dyn_mask_thresh: 0.6
-lambda_static: 0.5
+dyn_mask_thresh: 0.9
+lambda_static: 0.3
 lambda_event: 4.0
-lambda_momentum: 0.2
+lambda_momentum: 0.1
 alternating_max_iter: 3
 alternating_converge: 0.9
 margin_weight_thresh: 0.1

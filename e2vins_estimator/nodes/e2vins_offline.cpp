@@ -62,7 +62,8 @@ Options parseOptions(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     auto value = [&]() -> std::string {
-      if (i + 1 >= argc) usageError(arg + " needs a value");
+      // A following option is a forgotten value, not a path named "--quiet".
+      if (i + 1 >= argc || std::string(argv[i + 1]).rfind("--", 0) == 0) usageError(arg + " needs a value");
       return argv[++i];
     };
     if (arg == "--config") o.config = value();

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <vector>
 
 #include <opencv2/imgproc.hpp>
 
@@ -124,13 +125,34 @@ double computeEvidenceDensity(const cv::Mat& count, const cv::Mat& time_sum,
   return reference;
 }
 
+double densityFloor(const cv::Mat& density, double quantile) {
+  // Every 4th pixel of every 4th row: the floor is a smooth property.
+  std::vector<float> sample;
+  sample.reserve(static_cast<size_t>((density.rows / 4 + 1) * (density.cols / 4 + 1)));
+  for (int y = 0; y < density.rows; y += 4) {
+    const float* b = density.ptr<float>(y);
+    for (int x = 0; x < density.cols; x += 4) sample.push_back(b[x]);
+  }
+  if (sample.empty()) return 0.0;
+  const size_t k = std::min(sample.size() - 1, static_cast<size_t>(std::clamp(quantile, 0.0, 1.0) * sample.size()));
+  std::nth_element(sample.begin(), sample.begin() + k, sample.end());
+  return sample[k];
+}
+
 void densityToDynamicity(const cv::Mat& density, const DynamicityParams& params, cv::Mat* dynamicity) {
-  const double scale = params.density_scale > 0.0 ? params.density_scale : 1.0;
-  cv::Mat negative;
-  density.convertTo(negative, CV_32F, -1.0 / scale);
-  cv::exp(negative, *dynamicity);
-  cv::subtract(1.0, *dynamicity, *dynamicity);
-  cv::min(cv::max(*dynamicity, 0.0), 1.0, *dynamicity);
+  const double floor = densityFloor(density, params.floor_quantile);
+  const float half = static_cast<float>(std::max({params.min_density_half, params.floor_ratio * floor, 1e-12}));
+  const float steepness = static_cast<float>(std::max(0.1, params.density_steepness));
+  dynamicity->create(density.size(), CV_32F);
+  for (int y = 0; y < density.rows; ++y) {
+    const float* b = density.ptr<float>(y);
+    float* d = dynamicity->ptr<float>(y);
+    for (int x = 0; x < density.cols; ++x) {
+      // A logistic in log B: (B / half)^k / (1 + (B / half)^k).
+      const float ratio = b[x] > 0.0f ? std::pow(b[x] / half, steepness) : 0.0f;
+      d[x] = std::isfinite(ratio) ? ratio / (1.0f + ratio) : 1.0f;
+    }
+  }
 }
 
 double computeDynamicity(const cv::Mat& count, const cv::Mat& time_sum,

@@ -52,32 +52,38 @@ TEST(DynamicitySupport, ClusteredEvidenceOutweighsTheSameEvidenceScattered) {
     scattered.push_back(p);
     addPixel(&count, &tsum, p.x, p.y, 4.0f, 0.95f);
   }
-  cv::Mat T, D;
+  cv::Mat T, B, D;
+  computeEvidenceDensity(count, tsum, DynamicityParams(), &T, &B);
   computeDynamicity(count, tsum, DynamicityParams(), &T, &D);
   double min_d, max_d;
   cv::minMaxLoc(D, &min_d, &max_d);
   EXPECT_GE(min_d, 0.0);
   EXPECT_LE(max_d, 1.0);
+  // Step 2 is where clustering counts: compare densities, before the
+  // calibration saturates both.
   float scattered_max = 0.0f;
-  for (const cv::Point& p : scattered) scattered_max = std::max(scattered_max, D.at<float>(p));
-  const float cluster_centre = D.at<float>(60, 60);  // no events of its own
-  const float static_far = D.at<float>(200, 60);
-  std::printf("cluster centre D %.3f, scattered max %.3f, static %.3f\n", cluster_centre, scattered_max,
-              static_far);
-  EXPECT_GT(cluster_centre, 0.6);
-  EXPECT_LT(scattered_max, 0.5 * cluster_centre);
-  EXPECT_LT(static_far, 0.1);
+  for (const cv::Point& p : scattered) scattered_max = std::max(scattered_max, B.at<float>(p));
+  const float cluster_centre = B.at<float>(60, 60);  // no events of its own
+  std::printf("density: cluster centre %.5f, scattered max %.5f; D cluster %.3f, static %.3f\n",
+              cluster_centre, scattered_max, D.at<float>(60, 60), D.at<float>(200, 60));
+  EXPECT_GT(cluster_centre, 2.0f * scattered_max);
+  EXPECT_GT(D.at<float>(60, 60), 0.6);
+  EXPECT_LT(D.at<float>(200, 60), 0.1);
 }
 
 TEST(DynamicitySupport, CalibrationIsMonotoneFromZeroToOne) {
   DynamicityParams params;
   cv::Mat density(1, 5, CV_32F), D;
-  const float values[5] = {0.0f, 0.5f * static_cast<float>(params.density_scale),
-                           static_cast<float>(params.density_scale), 0.1f, 10.0f};
+  params.floor_ratio = 0.0;  // a floor-free map: half = min_density_half
+  const float half = static_cast<float>(params.min_density_half);
+  const float values[5] = {0.0f, 0.5f * half, half, 2.0f * half, 10.0f};
   for (int i = 0; i < 5; ++i) density.at<float>(0, i) = values[i];
   densityToDynamicity(density, params, &D);
   EXPECT_FLOAT_EQ(D.at<float>(0, 0), 0.0f);
-  EXPECT_NEAR(D.at<float>(0, 2), 1.0 - std::exp(-1.0), 1e-5);
+  EXPECT_NEAR(D.at<float>(0, 2), 0.5, 1e-6);
+  // Symmetric in log B around the half point.
+  EXPECT_NEAR(D.at<float>(0, 1) + D.at<float>(0, 3), 1.0, 1e-6);
+  EXPECT_LT(D.at<float>(0, 1), 0.2f);
   for (int i = 1; i < 5; ++i) EXPECT_GT(D.at<float>(0, i), D.at<float>(0, i - 1) - 1e-7f);
   EXPECT_LE(D.at<float>(0, 4), 1.0f);
 }

@@ -9,6 +9,8 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "e2vins/common/config.h"
+
 namespace e2vins {
 namespace sim {
 
@@ -112,6 +114,7 @@ void writeConfigFiles(const std::string& out_dir, const SequenceGenerator& g) {
   const Layout& l = g.layout();
   const SimOptions& o = g.options();
   writeCameraModel(*g.camera(), l.camera_name, (dir / "cam0.yaml").string());
+  const Config kDefaults;
   std::ofstream y(dir / "e2vins.yaml");
   if (!y) throw std::runtime_error((dir / "e2vins.yaml").string() + ": cannot open for writing");
   const std::string output = (fs::absolute(fs::path(out_dir)) / "output").lexically_normal().string() + "/";
@@ -136,11 +139,16 @@ void writeConfigFiles(const std::string& out_dir, const SequenceGenerator& g) {
     << "\ngyr_w: " << num(o.imu.gyr_w) << "\ng_norm: " << num(o.imu.g_norm) << "\n\n"
     << "estimate_td: 0\ntd: 0.0\n\n"
     << "event_topic: " << quoted(o.events ? l.event_topic : "") << "\n"
-    << "event_window: 0.03\nevent_momentum: 0.7\ndyn_mask_thresh: 0.6\n"
+    // The method's keys at the library defaults, so that the two never drift apart.
+    << "event_window: " << num(kDefaults.event_window) << "\nevent_momentum: " << num(kDefaults.event_momentum)
+    << "\ndyn_mask_thresh: " << num(kDefaults.dyn_mask_thresh) << "\n"
     << "dynamicity_mode: \"events\"\n"
-    << "lambda_static: 0.5\nlambda_event: 4.0\nlambda_momentum: 0.2\n"
-    << "alternating_max_iter: 3\nalternating_converge: 0.9\n"
-    << "margin_weight_thresh: 0.1\nmin_effective_features: 20\n\n"
+    << "lambda_static: " << num(kDefaults.lambda_static) << "\nlambda_event: " << num(kDefaults.lambda_event)
+    << "\nlambda_momentum: " << num(kDefaults.lambda_momentum) << "\n"
+    << "alternating_max_iter: " << kDefaults.alternating_max_iter
+    << "\nalternating_converge: " << num(kDefaults.alternating_converge) << "\n"
+    << "margin_weight_thresh: " << num(kDefaults.margin_weight_thresh)
+    << "\nmin_effective_features: " << kDefaults.min_effective_features << "\n\n"
     << "# The frames-to-events converter (synth_* keys) keeps its defaults; the\n"
     << "# simulator's own event parameters are recorded in meta.json.\n";
   if (!y) throw std::runtime_error((dir / "e2vins.yaml").string() + ": write failed");

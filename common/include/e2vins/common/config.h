@@ -83,11 +83,11 @@ struct Config {
   std::shared_ptr<const CameraModel> event_camera;  // model of event_calib
   double event_window = 0.03;
   double event_momentum = 0.7;
-  double dyn_mask_thresh = 0.6;
+  double dyn_mask_thresh = 0.9;  // only near-certain motion keeps new corners out (issue 6)
   DynamicityMode dynamicity_mode = DynamicityMode::kEvents;
-  double lambda_static = 0.5;  // tuned on ecmd high/none (issue 6)
+  double lambda_static = 0.3;  // tuned on ecmd/viode high and none (issue 6)
   double lambda_event = 4.0;
-  double lambda_momentum = 0.2;
+  double lambda_momentum = 0.1;
   int alternating_max_iter = 3;
   double alternating_converge = 0.9;
   double margin_weight_thresh = 0.1;

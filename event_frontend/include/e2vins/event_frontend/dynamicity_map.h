@@ -18,9 +18,17 @@
 //      B = Gaussian(E, sigma = spread * image width)
 //    rewards clusters of evidence and also reaches the object's pixels
 //    that carry no events. It is 0 far from any event.
-// 3. Calibration. D = 1 - exp(-B / density_scale) in [0, 1]. The event
-//    front end averages B over consecutive frames before this step
-//    (moving objects persist, event noise does not).
+// 3. Calibration against the frame's own floor. Static texture leaves a
+//    floor of evidence density that scales with how many pixels carry
+//    events (scene texture, sensor, event rate); moving objects stand a few
+//    times above it. With the floor F = a low quantile of B over the image
+//    and half = max(min_density_half, floor_ratio F),
+//      D = (B/half)^k / (1 + (B/half)^k),
+//    a logistic in log B: near 0 on the floor, near 1 a few times above it.
+//    (A fixed 1 - exp(-B/s) left moving features at D ~ 0.2 and could not
+//    follow scenes of other event densities.) The event front end averages
+//    B over consecutive frames before this step (moving objects persist,
+//    event noise does not).
 #pragma once
 
 #include <opencv2/core.hpp>
@@ -37,7 +45,12 @@ struct DynamicityParams {
   double gain = 3.0;
   double offset = 2.0;          // R at which E is about one half
   double spread = 0.035;        // Gaussian sigma of the evidence density, fraction of the width
-  double density_scale = 0.02;  // B at which D = 1 - 1/e
+  // The floor: this quantile of B over the image (moving objects cover
+  // less than 3/4 of it almost always).
+  double floor_quantile = 0.25;
+  double floor_ratio = 3.5;          // D = 1/2 at this multiple of the floor
+  double min_density_half = 1e-4;    // for nearly eventless frames
+  double density_steepness = 4.0;    // k: D = 0.06 at half/2, 0.94 at 2 half
 };
 
 // count, time_sum: CV_32F from MotionCompensator::accumulate. time_variance:
@@ -49,7 +62,10 @@ double computeEvidenceDensity(const cv::Mat& count, const cv::Mat& time_sum,
                               const DynamicityParams& params, cv::Mat* mean_time, cv::Mat* density,
                               double time_variance = 1.0 / 12.0);
 
-// D = 1 - exp(-B / density_scale), CV_32F in [0, 1].
+// The floor F: the given quantile of B, from a subsample of the pixels.
+double densityFloor(const cv::Mat& density, double quantile);
+
+// D = (B/half)^k / (1 + (B/half)^k) with half from the floor, CV_32F in [0, 1].
 void densityToDynamicity(const cv::Mat& density, const DynamicityParams& params, cv::Mat* dynamicity);
 
 // Both steps for one frame without temporal averaging.
