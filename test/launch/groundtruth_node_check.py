@@ -9,16 +9,15 @@ Nodes it starts are stopped by their PID.
 
 import math
 import os
-import shutil
 import signal
 import subprocess
 import sys
-import tempfile
 import time
 
 REPO = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 sys.path.insert(0, os.path.join(REPO, "tools", "groundtruth"))
 
+from launch_test_util import run_in_temp_dir  # noqa: E402
 import rospy  # noqa: E402
 from geometry_msgs.msg import PoseStamped  # noqa: E402
 from nav_msgs.msg import Odometry, Path  # noqa: E402
@@ -177,13 +176,5 @@ def main(work):
     return 1 if FAILURES else 0
 
 
-def run_in_temp_dir():
-    work = tempfile.mkdtemp(prefix="e2vins_launch_test_")
-    try:
-        return main(work)
-    finally:
-        shutil.rmtree(work, ignore_errors=True)
-
-
 if __name__ == "__main__":
-    sys.exit(run_in_temp_dir())
+    sys.exit(run_in_temp_dir(main))

@@ -6,14 +6,13 @@ bag ends, and groundtruth_node, running on sim time, turns the bag's
 """
 
 import os
-import shutil
 import subprocess
 import sys
-import tempfile
 
 REPO = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 sys.path.insert(0, os.path.join(REPO, "tools", "groundtruth"))
 
+from launch_test_util import run_in_temp_dir  # noqa: E402
 import rosbag  # noqa: E402
 import rospy  # noqa: E402
 from nav_msgs.msg import Odometry  # noqa: E402
@@ -62,13 +61,5 @@ def main(work):
     return 1 if failures else 0
 
 
-def run_in_temp_dir():
-    work = tempfile.mkdtemp(prefix="e2vins_launch_test_")
-    try:
-        return main(work)
-    finally:
-        shutil.rmtree(work, ignore_errors=True)
-
-
 if __name__ == "__main__":
-    sys.exit(run_in_temp_dir())
+    sys.exit(run_in_temp_dir(main))
