@@ -22,6 +22,7 @@ function(e2vins_add_gtest name)
   endif()
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} ${ARG_LIBS} GTest::gtest GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/test/support)
   target_compile_definitions(${name} PRIVATE
     E2VINS_SOURCE_DIR="${PROJECT_SOURCE_DIR}" E2VINS_FIXTURES_DIR="${E2VINS_FIXTURES_DIR}")
   add_test(NAME ${name} COMMAND ${name})

@@ -5,39 +5,18 @@
 
 #include <gtest/gtest.h>
 
+#include "test_cameras.h"
 #include "e2vins/common/camera_model.h"
 
 namespace e2vins {
 namespace {
 
 std::shared_ptr<CameraModel> davisLikePinhole() {
-  PinholeCamera::Params p;
-  p.width = 346;
-  p.height = 260;
-  p.fx = 260;
-  p.fy = 258;
-  p.cx = 172.5;
-  p.cy = 131.0;
-  p.k1 = -0.39;
-  p.k2 = 0.17;
-  p.p1 = 4e-4;
-  p.p2 = -3e-4;
-  return std::make_shared<PinholeCamera>(p);
+  return test::makePinhole({346, 260, 260, 258, 172.5, 131.0, -0.39, 0.17, 4e-4, -3e-4});
 }
 
 std::shared_ptr<CameraModel> fisheye() {
-  KannalaBrandtCamera::Params p;
-  p.width = 640;
-  p.height = 480;
-  p.k2 = -0.013;
-  p.k3 = 0.0021;
-  p.k4 = -0.0007;
-  p.k5 = 0.0001;
-  p.mu = 190.0;
-  p.mv = 191.0;
-  p.u0 = 321.0;
-  p.v0 = 239.0;
-  return std::make_shared<KannalaBrandtCamera>(p);
+  return test::makeFisheye({640, 480, -0.013, 0.0021, -0.0007, 0.0001, 190.0, 191.0, 321.0, 239.0});
 }
 
 void expectRoundTrip(const CameraModel& camera) {

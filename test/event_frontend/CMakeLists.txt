@@ -7,3 +7,4 @@ e2vins_add_gtest(test_event_frontend
 # bench: bench_event_frontend
 add_executable(bench_event_frontend bench_event_frontend.cpp)
 target_link_libraries(bench_event_frontend e2vins_event_frontend)
+target_include_directories(bench_event_frontend PRIVATE ${PROJECT_SOURCE_DIR}/test/support)

@@ -13,6 +13,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "test_cameras.h"
 #include "e2vins/common/camera_model.h"
 #include "e2vins/common/types.h"
 
@@ -21,18 +22,7 @@ namespace test {
 
 // DAVIS346-like pinhole with mild radial-tangential distortion.
 inline std::shared_ptr<const CameraModel> davisCamera() {
-  PinholeCamera::Params p;
-  p.width = 346;
-  p.height = 260;
-  p.fx = 255.0;
-  p.fy = 254.0;
-  p.cx = 172.0;
-  p.cy = 131.0;
-  p.k1 = -0.25;
-  p.k2 = 0.08;
-  p.p1 = 1e-3;
-  p.p2 = -5e-4;
-  return std::make_shared<PinholeCamera>(p);
+  return makePinhole({346, 260, 255.0, 254.0, 172.0, 131.0, -0.25, 0.08, 1e-3, -5e-4});
 }
 
 // body_T_cam with VIODE's rotation [[0,0,1],[1,0,0],[0,1,0]] and a small lever arm.

@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
 
+#include "test_cameras.h"
 #include "e2vins/common/camera_model.h"
 #include "e2vins/event_frontend/dynamicity_map.h"
 #include "e2vins/event_frontend/ego_displacement.h"
@@ -18,16 +19,7 @@
 namespace e2vins {
 namespace {
 
-std::shared_ptr<const CameraModel> idealCamera() {
-  PinholeCamera::Params p;
-  p.width = 346;
-  p.height = 260;
-  p.fx = 250.0;
-  p.fy = 250.0;
-  p.cx = 173.0;
-  p.cy = 130.0;
-  return std::make_shared<PinholeCamera>(p);
-}
+std::shared_ptr<const CameraModel> idealCamera() { return test::makePinhole({}); }
 
 // A pixel whose events all came late in the window (smeared motion) among
 // pixels whose events are spread over it (sharp static structure).

@@ -6,6 +6,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "test_cameras.h"
 #include "e2vins/event_frontend/event_frontend.h"
 #include "e2vins/event_frontend/motion_compensation.h"
 #include "synthetic_events.h"
@@ -53,18 +54,7 @@ class WrappedCamera : public CameraModel {
 };
 
 std::shared_ptr<const CameraModel> fisheyeCamera() {
-  KannalaBrandtCamera::Params p;
-  p.width = 346;
-  p.height = 260;
-  p.k2 = -0.01;
-  p.k3 = 0.002;
-  p.k4 = -0.0005;
-  p.k5 = 0.0001;
-  p.mu = 200;
-  p.mv = 199;
-  p.u0 = 173;
-  p.v0 = 129;
-  return std::make_shared<KannalaBrandtCamera>(p);
+  return test::makeFisheye({346, 260, -0.01, 0.002, -0.0005, 0.0001, 200, 199, 173, 129});
 }
 
 class SingleEventWarp : public ::testing::TestWithParam<int> {};
