@@ -1,8 +1,10 @@
 // ROS adapter around e2vins::FramesToEvents: turns the config's image0_topic
 // into an EventArray topic in line with `rosbag play`. Private parameters:
 // ~config_file (required), ~message_type (dvs | dv_ros, default dvs),
-// ~substeps (default 10), ~packet_length (s, default 0.01),
-// ~interpolation (linear | flow, default linear).
+// ~substeps (minimum sub-samples per frame interval, default 3; flow mode adds
+// more where the motion is large), ~packet_length (s, default 0.01),
+// ~interpolation (flow | linear, default flow: linear fades moving edges in
+// place and loses their timing).
 #include <memory>
 #include <string>
 
@@ -26,7 +28,7 @@ struct NodeOptions {
   EventMessageKind kind = EventMessageKind::kDvs;
   int substeps = FramesToEvents::kDefaultSubsteps;
   double packet_length = FramesToEvents::kDefaultPacketLength;
-  FrameInterpolation interpolation = FrameInterpolation::kLinear;
+  FrameInterpolation interpolation = FrameInterpolation::kFlow;
 };
 
 class FramesToEventsNode {
@@ -104,11 +106,11 @@ int main(int argc, char** argv) {
     ROS_FATAL("frames_to_events: ~message_type '%s' is not dvs or dv_ros", type.c_str());
     return 1;
   }
-  const std::string interpolation = nh.param<std::string>("interpolation", "linear");
+  const std::string interpolation = nh.param<std::string>("interpolation", "flow");
   if (interpolation == "flow") {
     options.interpolation = e2vins::FrameInterpolation::kFlow;
   } else if (interpolation != "linear") {
-    ROS_FATAL("frames_to_events: ~interpolation '%s' is not linear or flow", interpolation.c_str());
+    ROS_FATAL("frames_to_events: ~interpolation '%s' is not flow or linear", interpolation.c_str());
     return 1;
   }
   options.substeps = nh.param("substeps", options.substeps);

@@ -6,7 +6,6 @@
 #include <vector>
 
 #include <opencv2/imgproc.hpp>
-#include <opencv2/video/tracking.hpp>
 
 namespace e2vins {
 namespace {
@@ -21,45 +20,90 @@ cv::Mat greyOf(const cv::Mat& frame) {
   return out;
 }
 
-// Log intensity at fraction a of the way from l0 to l1 along flow (l0 -> l1):
-// both frames are warped to the intermediate time and blended.
-void flowBlend(const cv::Mat& l0, const cv::Mat& l1, const cv::Mat& flow, double a, cv::Mat* out) {
-  cv::Mat map0(flow.size(), CV_32FC2), map1(flow.size(), CV_32FC2);
-  const float fa = static_cast<float>(a), fb = static_cast<float>(1.0 - a);
-  for (int y = 0; y < flow.rows; ++y) {
-    const cv::Vec2f* f = flow.ptr<cv::Vec2f>(y);
-    cv::Vec2f* m0 = map0.ptr<cv::Vec2f>(y);
-    cv::Vec2f* m1 = map1.ptr<cv::Vec2f>(y);
-    for (int x = 0; x < flow.cols; ++x) {
-      m0[x] = cv::Vec2f(x - fa * f[x][0], y - fa * f[x][1]);
-      m1[x] = cv::Vec2f(x + fb * f[x][0], y + fb * f[x][1]);
-    }
+// The synthesizer's order: time, then row, column, polarity (a functor, so
+// that the sort inlines it).
+struct EventBefore {
+  bool operator()(const Event& a, const Event& b) const {
+    if (a.t != b.t) return a.t < b.t;
+    if (a.y != b.y) return a.y < b.y;
+    if (a.x != b.x) return a.x < b.x;
+    return a.polarity < b.polarity;
   }
-  cv::Mat w0, w1;
-  cv::remap(l0, w0, map0, cv::noArray(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
-  cv::remap(l1, w1, map1, cv::noArray(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
-  cv::addWeighted(w0, 1.0 - a, w1, a, 0.0, *out);
+};
+
+// Sorts the events of (t0, t1] from events[begin, end): the tiles' runs
+// interleave uniformly in time, so a bucket pass by time leaves a few
+// events per bucket to order (linear time, where merging 100 runs is not).
+void sortByTime(std::vector<Event>* events, size_t begin, double t0, double t1, std::vector<Event>* scratch) {
+  const size_t n = events->size() - begin;
+  if (n < 2) return;
+  const size_t buckets = std::max<size_t>(1, n / 4);
+  const double scale = buckets / std::max(t1 - t0, 1e-12);
+  auto bucketOf = [&](const Event& e) {
+    return std::min(buckets - 1, static_cast<size_t>(std::max(0.0, (e.t - t0) * scale)));
+  };
+  std::vector<size_t> start(buckets + 1, 0);
+  for (size_t k = begin; k < events->size(); ++k) ++start[bucketOf((*events)[k]) + 1];
+  for (size_t b = 0; b < buckets; ++b) start[b + 1] += start[b];
+  scratch->resize(n);
+  std::vector<size_t> fill(start.begin(), start.end() - 1);
+  for (size_t k = begin; k < events->size(); ++k) (*scratch)[fill[bucketOf((*events)[k])]++] = (*events)[k];
+  for (size_t b = 0; b < buckets; ++b) std::sort(scratch->begin() + start[b], scratch->begin() + start[b + 1], EventBefore());
+  std::copy(scratch->begin(), scratch->end(), events->begin() + begin);
 }
 
 }  // namespace
 
 FramesToEvents::FramesToEvents(int width, int height, const EventSynthesisConfig& config, int substeps,
                                bool adaptive, FrameInterpolation interpolation)
-    : synthesizer_(width, height, config), substeps_(substeps), adaptive_(adaptive),
+    : width_(width), height_(height), config_(config), substeps_(substeps), adaptive_(adaptive),
       interpolation_(interpolation) {
+  if (width <= 0 || height <= 0 || width > 65535 || height > 65535) {
+    throw std::invalid_argument("frames to events: image size " + std::to_string(width) + "x" +
+                                std::to_string(height) + " is out of range");
+  }
   if (substeps < 1 || substeps > kMaxSubsteps) {
     throw std::invalid_argument("frames to events: substeps must be in [1, " + std::to_string(kMaxSubsteps) +
                                 "], got " + std::to_string(substeps));
   }
+  tiles_per_row_ = (width + kTileSize - 1) / kTileSize;
+  for (int y = 0; y < height; y += kTileSize) {
+    for (int x = 0; x < width; x += kTileSize) {
+      EventSynthesisConfig tile_config = config;
+      // Own noise and threshold draws per tile (the synthesizer mixes the seed).
+      tile_config.seed = config.seed + 0x9E3779B9u * static_cast<unsigned>(tiles_.size());
+      const cv::Rect region(x, y, std::min(kTileSize, width - x), std::min(kTileSize, height - y));
+      tiles_.push_back(Tile{region, EventSynthesizer(region.width, region.height, tile_config)});
+    }
+  }
   // The smallest per-pixel threshold bounds how far one sub-sample may move.
   float min_threshold = 1e9f;
   for (int y = 0; y < height; ++y) {
-    for (int x = 0; x < width; ++x) {
-      min_threshold = std::min({min_threshold, synthesizer_.thresholdOn(x, y), synthesizer_.thresholdOff(x, y)});
-    }
+    for (int x = 0; x < width; ++x) min_threshold = std::min({min_threshold, thresholdOn(x, y), thresholdOff(x, y)});
   }
   // Spread tails would otherwise force the cap on every interval.
   min_threshold_ = std::max(min_threshold, static_cast<float>(0.5 * std::min(config.threshold_pos, config.threshold_neg)));
+}
+
+const FramesToEvents::Tile& FramesToEvents::tileAt(int x, int y) const {
+  return tiles_[static_cast<size_t>(y / kTileSize) * tiles_per_row_ + x / kTileSize];
+}
+
+float FramesToEvents::thresholdOn(int x, int y) const {
+  const Tile& tile = tileAt(x, y);
+  return tile.synthesizer.thresholdOn(x - tile.region.x, y - tile.region.y);
+}
+
+float FramesToEvents::thresholdOff(int x, int y) const {
+  const Tile& tile = tileAt(x, y);
+  return tile.synthesizer.thresholdOff(x - tile.region.x, y - tile.region.y);
+}
+
+void FramesToEvents::setFlowStep(double pixels) {
+  if (!(pixels > 0.0) || !std::isfinite(pixels)) {
+    throw std::invalid_argument("frames to events: flow step must be > 0 px, got " + std::to_string(pixels));
+  }
+  flow_step_ = pixels;
 }
 
 bool FramesToEvents::frameToLogIntensity(const cv::Mat& frame, double log_eps, cv::Mat* log_intensity,
@@ -82,22 +126,49 @@ bool FramesToEvents::frameToLogIntensity(const cv::Mat& frame, double log_eps, c
   return false;
 }
 
-int FramesToEvents::substepsFor(const cv::Mat& next, const cv::Mat& flow) const {
+int FramesToEvents::substepsFor(const Tile& tile, const cv::Mat& next) const {
   if (!adaptive_) return substeps_;
-  const double max_change = cv::norm(next, prev_, cv::NORM_INF);
-  if (!std::isfinite(max_change)) return kMaxSubsteps;
-  int needed = static_cast<int>(std::ceil(max_change / min_threshold_));
-  if (!flow.empty()) {
-    // Along a flow the change is a moving edge: about one pixel per sub-sample.
-    double max_flow = 0.0;
-    cv::Mat magnitude;
-    std::vector<cv::Mat> parts;
-    cv::split(flow, parts);
-    cv::magnitude(parts[0], parts[1], magnitude);
-    cv::minMaxLoc(magnitude, nullptr, &max_flow);
-    needed = std::max(substeps_, static_cast<int>(std::ceil(max_flow)));
+  if (interpolation_ == FrameInterpolation::kFlow) {
+    // Along the flow the change is a moving edge: a sub-sample per flow step
+    // of the motion of nearly all of the tile's pixels (the largest few are
+    // often flow outliers).
+    const double length = flow_.flowQuantile(kFlowQuantile, tile.region);
+    return std::clamp(static_cast<int>(std::ceil(length / flow_step_)), substeps_, kMaxSubsteps);
   }
+  const double max_change = cv::norm(next(tile.region), prev_(tile.region), cv::NORM_INF);
+  if (!std::isfinite(max_change)) return kMaxSubsteps;
+  const int needed = static_cast<int>(std::ceil(max_change / min_threshold_));
   return std::clamp(needed, substeps_, kMaxSubsteps);
+}
+
+bool FramesToEvents::convertTile(Tile* tile, const cv::Mat& next, double t, std::vector<Event>* events,
+                                 std::string* error) {
+  const int n = substepsFor(*tile, next);
+  const cv::Rect& r = tile->region;
+  tile_events_.clear();
+  cv::Mat blend;
+  for (int k = 1; k <= n; ++k) {
+    const double a = static_cast<double>(k) / n;
+    // The last sub-sample is the frame itself, at exactly its time.
+    if (k == n) {
+      blend = next(r);
+    } else if (interpolation_ == FrameInterpolation::kFlow) {
+      flow_.at(a, r, &blend);
+    } else {
+      cv::addWeighted(prev_(r), 1.0 - a, next(r), a, 0.0, blend);
+    }
+    const double tk = k == n ? t : t_prev_ + a * (t - t_prev_);
+    // Sub-sample times only grow, and the size and type match: cannot fail.
+    if (!tile->synthesizer.addSample(blend, tk, &tile_events_, error)) return false;
+  }
+  for (Event& e : tile_events_) {
+    e.x = static_cast<uint16_t>(e.x + r.x);
+    e.y = static_cast<uint16_t>(e.y + r.y);
+  }
+  events->insert(events->end(), tile_events_.begin(), tile_events_.end());
+  last_substeps_ = std::max(last_substeps_, n);
+  last_mean_substeps_ += static_cast<double>(n) * r.area() / (static_cast<double>(width_) * height_);
+  return true;
 }
 
 bool FramesToEvents::addFrame(const cv::Mat& frame, double t, std::vector<Event>* events, std::string* error) {
@@ -116,44 +187,29 @@ bool FramesToEvents::addFrame(const cv::Mat& frame, double t, std::vector<Event>
     return false;
   }
   cv::Mat next;
-  if (!frameToLogIntensity(frame, synthesizer_.config().log_eps, &next, error)) return false;
+  if (!frameToLogIntensity(frame, config_.log_eps, &next, error)) return false;
 
   const bool use_flow = interpolation_ == FrameInterpolation::kFlow;
   cv::Mat grey = use_flow ? greyOf(frame) : cv::Mat();
-  if (!initialized()) {
-    if (!synthesizer_.addSample(next, t, events, error)) return false;
-    prev_ = next;
-    prev_grey_ = grey;
-    t_prev_ = t;
-    return true;
-  }
-
-  cv::Mat flow;
-  if (use_flow) {
-    // Pyramid deep enough for tens of pixels per frame interval.
-    cv::calcOpticalFlowFarneback(prev_grey_, grey, flow, 0.5, 4, 21, 3, 5, 1.1, 0);
-  }
-  const int n = substepsFor(next, flow);
-  const double t0 = t_prev_;
-  cv::Mat blend;
-  for (int k = 1; k <= n; ++k) {
-    const double a = static_cast<double>(k) / n;
-    // The last sub-sample is the frame itself, at exactly its time.
-    if (k == n) {
-      blend = next;
-    } else if (use_flow) {
-      flowBlend(prev_, next, flow, a, &blend);
-    } else {
-      cv::addWeighted(prev_, 1.0 - a, next, a, 0.0, blend);
+  if (initialized()) {
+    if (use_flow) flow_.setInterval(prev_grey_, prev_, grey, next);
+    last_substeps_ = 0;
+    last_mean_substeps_ = 0.0;
+    const size_t begin = events->size();
+    for (Tile& tile : tiles_) {
+      if (!convertTile(&tile, next, t, events, error)) return false;
     }
-    const double tk = k == n ? t : t0 + a * (t - t0);
-    // Sub-sample times only grow, and the size and type match: cannot fail.
-    if (!synthesizer_.addSample(blend, tk, events, error)) return false;
+    sortByTime(events, begin, t_prev_, t, &tile_events_);
+  } else {
+    // The first sample only sets the references: no events.
+    for (Tile& tile : tiles_) {
+      if (!tile.synthesizer.addSample(next(tile.region), t, events, error)) return false;
+    }
+    initialized_ = true;
   }
   prev_ = next;
   prev_grey_ = grey;
   t_prev_ = t;
-  last_substeps_ = n;
   return true;
 }
 

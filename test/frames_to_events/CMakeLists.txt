@@ -20,3 +20,9 @@ if(TARGET frames_to_events_node)
            COMMAND /usr/bin/python3 ${E2VINS_PRIVATE_MASTER} --
                    /bin/bash -c "source ${CATKIN_DEVEL_PREFIX}/setup.bash && /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_frames_to_events_node.py $<TARGET_FILE:frames_to_events_node> ${PROJECT_SOURCE_DIR}/config/viode/viode_mono_imu.yaml")
 endif()
+# One-core throughput at 752x480, 20 Hz.
+if(TARGET e2vins_sim_core)
+  # bench: bench_frames_to_events
+  add_executable(bench_frames_to_events bench_frames_to_events.cpp)
+  target_link_libraries(bench_frames_to_events e2vins_sim_core e2vins_event_frontend)
+endif()

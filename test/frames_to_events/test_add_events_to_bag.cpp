@@ -145,6 +145,10 @@ TEST_F(AddEventsToBag, BadArgumentsFailWithOneClearLine) {
                     &output),
             0);
   EXPECT_NE(output.find("--type 'x'"), std::string::npos) << output;
+  EXPECT_NE(runTool("--bag " + in_ + " --out " + out_ + " --image-topic /cam0/image_raw --events-topic /e --flow-step 0",
+                    &output),
+            0);
+  EXPECT_NE(output.find("--flow-step '0'"), std::string::npos) << output;
 }
 
 }  // namespace

@@ -3,16 +3,22 @@
 // own events (rendered at 500 Hz): rate within a factor of 1.5, fraction of
 // ON events within 10 % (relative); and the dynamicity map built from each
 // stream, scored by ROC AUC against the true motion masks, within 0.05.
+// The converter models the same sensor as the simulator (its threshold,
+// noise and refractory settings, another seed), as a config with the
+// sensor's synth_* keys would have it.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <array>
 #include <cstdio>
 #include <cstdlib>
+#include <iterator>
+#include <string>
 #include <memory>
 
 #include "e2vins/event_frontend/event_frontend.h"
 #include "e2vins/event_frontend/frames_to_events.h"
+#include "e2vins/sim/options.h"
 #include "e2vins/sim/sequence.h"
 
 namespace e2vins {
@@ -53,12 +59,19 @@ class PooledAuc {
   std::array<double, kBins> positive_{}, negative_{};
 };
 
+// The simulator's event model with another seed.
+EventSynthesisConfig converterModel(const sim::SimOptions& options) {
+  EventSynthesisConfig c = options.events_config;
+  c.seed = options.events_config.seed + 1;
+  return c;
+}
+
 // Keeps the frames for later conversions, counts the simulator's events and
 // runs one event front end on the simulator's events and one on events
 // converted on the fly from the frames, scoring both maps per frame.
 class SequenceJudge : public sim::SequenceSink {
  public:
-  explicit SequenceJudge(const sim::SequenceGenerator& g) {
+  explicit SequenceJudge(const sim::SequenceGenerator& g) : sensor_(converterModel(g.options())) {
     const Eigen::Matrix4d body_T_cam = g.layout().body_T_cam.matrix();
     for (auto& f : frontends_) f = std::make_unique<EventFrontend>(g.camera(), body_T_cam, 0.03, 0.7);
   }
@@ -72,7 +85,7 @@ class SequenceJudge : public sim::SequenceSink {
   void onFrame(double t, const cv::Mat& image, const cv::Mat& mask, const sim::RenderOutput&) override {
     times.push_back(t);
     frames.push_back(image.clone());
-    if (!converter_) converter_ = std::make_unique<FramesToEvents>(image.cols, image.rows, EventSynthesisConfig{});
+    if (!converter_) converter_ = std::make_unique<FramesToEvents>(image.cols, image.rows, sensor_);
     std::vector<Event> converted;
     std::string error;
     EXPECT_TRUE(converter_->addFrame(image, t, &converted, &error)) << error;
@@ -100,6 +113,7 @@ class SequenceJudge : public sim::SequenceSink {
   int judged_frames = 0;
 
  private:
+  EventSynthesisConfig sensor_;
   std::unique_ptr<FramesToEvents> converter_;
   std::array<std::unique_ptr<EventFrontend>, 2> frontends_;  // simulator's events, converted events
 };
@@ -125,11 +139,12 @@ Counts convert(const SequenceJudge& sequence, const EventSynthesisConfig& config
 class FramesToEventsSim : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    options_.layout = sim::LayoutKind::kViode;
-    options_.level = sim::DynamicLevel::kHigh;
-    options_.seed = 1;
-    options_.duration = 2.0;
-    options_.threads = 1;
+    // As e2vins_sim makes it, so with the VIODE layout's own event model.
+    const char* argv[] = {"sim", "--layout", "viode", "--level", "high", "--seed", "1", "--duration", "2",
+                          "--out", "/nonexistent", "--threads", "1"};
+    bool help = false;
+    std::string error;
+    ASSERT_TRUE(sim::parseSimOptions(static_cast<int>(std::size(argv)), argv, &options_, &help, &error)) << error;
     sim::SequenceGenerator generator(options_);
     sequence_ = new SequenceJudge(generator);
     generator.run(sequence_);
@@ -145,12 +160,13 @@ sim::SimOptions FramesToEventsSim::options_;
 SequenceJudge* FramesToEventsSim::sequence_ = nullptr;
 
 TEST_F(FramesToEventsSim, ConvertedEventsMatchSimulatorRateAndPolarity) {
+  ASSERT_NE(sequence_, nullptr);
   const SequenceJudge& sequence = *sequence_;
   ASSERT_GE(sequence.frames.size(), 40u);
   ASSERT_GT(sequence.truth.events, 100000u);
 
-  const EventSynthesisConfig defaults;  // what a config without synth_* keys gets
-  const Counts converted = convert(sequence, defaults);
+  const EventSynthesisConfig sensor = converterModel(options_);
+  const Counts converted = convert(sequence, sensor);
   const double ratio = static_cast<double>(converted.events) / sequence.truth.events;
   std::printf("simulator: %zu events (%.3f ON); converted: %zu events (%.3f ON); rate ratio %.3f\n",
               sequence.truth.events, sequence.truth.onFraction(), converted.events, converted.onFraction(), ratio);
@@ -164,7 +180,7 @@ TEST_F(FramesToEventsSim, ConvertedEventsMatchSimulatorRateAndPolarity) {
     std::printf("simulator thresholds %.3f/%.3f sigma %.3f refractory %g\n", sim.threshold_pos, sim.threshold_neg,
                 sim.threshold_sigma, sim.refractory_period);
     for (double threshold : {0.18, 0.2, 0.22, 0.25, 0.3, 0.35}) {
-      EventSynthesisConfig c = defaults;
+      EventSynthesisConfig c = sensor;
       c.threshold_pos = c.threshold_neg = threshold;
       const Counts k = convert(sequence, c);
       std::printf("threshold %.2f: ratio %.3f ON %.3f\n", threshold,
@@ -173,19 +189,21 @@ TEST_F(FramesToEventsSim, ConvertedEventsMatchSimulatorRateAndPolarity) {
   }
 }
 
-// The map from converted events must carry motion information, and may not
-// beat the map from the simulator's events. The issue's bar (within 0.05 AUC
-// of it) is not met yet: linear interpolation between frames loses the event
-// timing the mean-time metric relies on (0.70 vs 0.95 measured); the gap is
-// printed here and tracked in the Data issue.
+// The map from converted events must come within 0.05 ROC AUC of the map
+// from the simulator's events (the issue's bar), and may not beat it by
+// much. Interpolating along the flow keeps the event timing the mean-time
+// metric relies on; per-pixel lines lost it (0.07-0.14 below on 6-10 s
+// sequences, against 0.00-0.01 now; this short start of a sequence shows
+// the largest gap measured, about 0.04).
 TEST_F(FramesToEventsSim, DynamicityFromConvertedEventsIsInformative) {
+  ASSERT_NE(sequence_, nullptr);
   const SequenceJudge& sequence = *sequence_;
   const double auc_truth = sequence.auc_truth.auc(), auc_converted = sequence.auc_converted.auc();
   std::printf("dynamicity ROC AUC over %d frames: simulator events %.3f, converted events %.3f\n",
               sequence.judged_frames, auc_truth, auc_converted);
   EXPECT_GE(sequence.judged_frames, 20);
   EXPECT_GT(auc_truth, 0.85);     // the issue 5 target, on true events
-  EXPECT_GT(auc_converted, 0.6);  // converted events still separate moving from static
+  EXPECT_GE(auc_converted, auc_truth - 0.05);
   EXPECT_LT(auc_converted, auc_truth + 0.02);
   std::printf("gap to the simulator's events: %.3f (issue target <= 0.05)\n", auc_truth - auc_converted);
 }

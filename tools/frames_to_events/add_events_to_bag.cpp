@@ -24,20 +24,26 @@ namespace {
 
 constexpr const char* kUsage =
     "usage: add_events_to_bag --bag IN.bag --out OUT.bag --image-topic T --events-topic E\n"
-    "                         [--config C.yaml] [--type dvs|dv_ros] [--substeps N] [--flow] [--quiet]\n"
+    "                         [--config C.yaml] [--type dvs|dv_ros] [--linear | --flow] [--substeps N]\n"
+    "                         [--flow-step PX] [--quiet]\n"
     "  Copies IN to OUT and adds events converted from the frames on T as E.\n"
     "  --config: synth_* keys set the event model (defaults otherwise); its image0_topic and\n"
     "            event_topic stand in for --image-topic / --events-topic when those are not given.\n"
     "  --type: dvs_msgs/EventArray (default) or dv_ros_msgs/EventArray.\n"
-    "  --substeps: log-intensity sub-samples per frame interval (default 10, more where needed).\n"
-    "  --flow: interpolate along dense optical flow instead of per pixel (slower).";
+    "  --flow (default): interpolate between frames along dense optical flow, so that events\n"
+    "            keep the timing of moving edges; --linear: per pixel on a straight line (faster,\n"
+    "            but a moving edge then fades in place, which blurs the event timing).\n"
+    "  --substeps: at least this many log-intensity sub-samples per frame interval (default 3);\n"
+    "            more where the image moves (flow) or changes (linear).\n"
+    "  --flow-step: px of motion per sub-sample with --flow (default 6).";
 
 struct ToolOptions {
   std::string bag, out, image_topic, events_topic, config;
   EventMessageKind kind = EventMessageKind::kDvs;
   int substeps = FramesToEvents::kDefaultSubsteps;
+  double flow_step = FramesToEvents::kDefaultFlowStep;
   bool quiet = false;
-  FrameInterpolation interpolation = FrameInterpolation::kLinear;
+  FrameInterpolation interpolation = FrameInterpolation::kFlow;
 };
 
 bool parseArgs(int argc, char** argv, ToolOptions* o, bool* help, std::string* error) {
@@ -51,8 +57,8 @@ bool parseArgs(int argc, char** argv, ToolOptions* o, bool* help, std::string* e
       o->quiet = true;
       continue;
     }
-    if (arg == "--flow") {
-      o->interpolation = FrameInterpolation::kFlow;
+    if (arg == "--flow" || arg == "--linear") {
+      o->interpolation = arg == "--flow" ? FrameInterpolation::kFlow : FrameInterpolation::kLinear;
       continue;
     }
     if (i + 1 >= argc) {
@@ -84,6 +90,14 @@ bool parseArgs(int argc, char** argv, ToolOptions* o, bool* help, std::string* e
         return false;
       }
       o->substeps = static_cast<int>(n);
+    } else if (arg == "--flow-step") {
+      char* end = nullptr;
+      const double px = std::strtod(value.c_str(), &end);
+      if (end == value.c_str() || *end != '\0' || !(px > 0.0) || px > 1000.0) {
+        *error = "--flow-step '" + value + "' is not a length in (0, 1000] px";
+        return false;
+      }
+      o->flow_step = px;
     } else {
       *error = "unknown option '" + arg + "'";
       return false;
@@ -167,6 +181,7 @@ int run(const ToolOptions& o, const EventSynthesisConfig& synthesis) {
       try {
         converter = std::make_unique<FramesToEvents>(frame.cols, frame.rows, synthesis, o.substeps, true,
                                                      o.interpolation);
+        converter->setFlowStep(o.flow_step);
       } catch (const std::invalid_argument& e) {
         std::fprintf(stderr, "\nadd_events_to_bag: %s\n", e.what());
         return 1;

@@ -149,8 +149,14 @@ void writeConfigFiles(const std::string& out_dir, const SequenceGenerator& g) {
     << "\nalternating_converge: " << num(kDefaults.alternating_converge) << "\n"
     << "margin_weight_thresh: " << num(kDefaults.margin_weight_thresh)
     << "\nmin_effective_features: " << kDefaults.min_effective_features << "\n\n"
-    << "# The frames-to-events converter (synth_* keys) keeps its defaults; the\n"
-    << "# simulator's own event parameters are recorded in meta.json.\n";
+    << "# The frames-to-events converter (synth_* keys) as this sequence's own\n"
+    << "# event sensor, so that converted frames mirror the simulated events.\n"
+    << "synth_threshold_pos: " << num(o.events_config.threshold_pos)
+    << "\nsynth_threshold_neg: " << num(o.events_config.threshold_neg)
+    << "\nsynth_threshold_sigma: " << num(o.events_config.threshold_sigma)
+    << "\nsynth_refractory_period: " << num(o.events_config.refractory_period)
+    << "\nsynth_shot_noise_rate: " << num(o.events_config.shot_noise_rate)
+    << "\nsynth_leak_rate: " << num(o.events_config.leak_rate) << "\n";
   if (!y) throw std::runtime_error((dir / "e2vins.yaml").string() + ": write failed");
 }
 

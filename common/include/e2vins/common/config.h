@@ -23,7 +23,9 @@ bool parseDynamicityMode(const std::string& text, DynamicityMode* mode);
 
 // Frames-to-events converter parameters (V2E-like), with sensible defaults.
 struct EventSynthesisConfig {
-  double threshold_pos = 0.22;     // log-intensity contrast threshold, ON
+  // Log-intensity contrast thresholds (v2e-like; a simulator sequence's
+  // config carries its own sensor's values).
+  double threshold_pos = 0.22;     // ON
   double threshold_neg = 0.22;     // OFF
   double threshold_sigma = 0.03;   // per-pixel spread of the thresholds
   double refractory_period = 5e-4; // s
