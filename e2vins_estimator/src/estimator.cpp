@@ -6,6 +6,7 @@
 
 #include <ceres/ceres.h>
 
+#include "e2vins/estimator/imu_consistency.h"
 #include "e2vins/estimator/imu_factor.h"
 #include "e2vins/estimator/initialization.h"
 #include "e2vins/estimator/pose_manifold.h"
@@ -140,16 +141,9 @@ Estimator::Estimator(const Config& config, const EstimatorOptions& options)
   noise_.gyr_n = config.gyr_n;
   noise_.acc_w = config.acc_w;
   noise_.gyr_w = config.gyr_w;
-  td_ = config.td;
-  td_block_[0] = td_;
   gravity_ = Eigen::Vector3d(0, 0, config.g_norm);
-  Eigen::Matrix4d T = config.cameras.empty() ? Eigen::Matrix4d::Identity() : config.cameras[0].body_T_cam;
-  writePose(T.block<3, 1>(0, 3), Eigen::Quaterniond(Eigen::Matrix3d(T.block<3, 3>(0, 0))), extrinsic_);
-  latest_p_.setZero();
-  latest_v_.setZero();
-  latest_ba_.setZero();
-  latest_bg_.setZero();
-  latest_q_.setIdentity();
+  loadCalibrationFromConfig();
+  clearLatestState();
 }
 
 Estimator::~Estimator() = default;
@@ -167,6 +161,35 @@ void Estimator::setWeightUpdate(WeightUpdateFn fn) {
 double Estimator::focalLength() const {
   return config_.cameras.empty() || !config_.cameras[0].model ? 460.0
                                                               : config_.cameras[0].model->focalLength();
+}
+
+void Estimator::loadCalibrationFromConfig() {
+  td_ = config_.td;
+  td_block_[0] = td_;
+  const Eigen::Matrix4d T = config_.cameras.empty() ? Eigen::Matrix4d::Identity() : config_.cameras[0].body_T_cam;
+  writePose(T.block<3, 1>(0, 3), Eigen::Quaterniond(Eigen::Matrix3d(T.block<3, 3>(0, 0))), extrinsic_);
+}
+
+void Estimator::clearLatestState() {
+  latest_t_ = 0.0;
+  latest_p_.setZero();
+  latest_v_.setZero();
+  latest_ba_.setZero();
+  latest_bg_.setZero();
+  latest_q_.setIdentity();
+  latest_imu_ = ImuSample();
+  latest_valid_ = false;
+}
+
+void Estimator::restart() {
+  reset();
+  imu_.clear();
+  boundary_ = ImuSample();
+  last_imu_t_ = -1e300;
+  clearLatestState();
+  init_gyro_bias_.setZero();
+  last_keyframe_ = true;
+  loadCalibrationFromConfig();
 }
 
 void Estimator::reset() {
@@ -602,8 +625,22 @@ bool Estimator::detectFailure(std::string* reason) const {
   } else if (so3::log(pre_solve_q_.conjugate() * poseRotation(s.pose)).norm() > kMaxRotationJump) {
     std::snprintf(buf, sizeof(buf), "rotation jump of %.1f deg in one solve",
                   so3::log(pre_solve_q_.conjugate() * poseRotation(s.pose)).norm() * 180.0 / M_PI);
-  } else {
+  } else if (solves_since_init_ <= windowSize()) {
+    // Right after initialization the window still holds the alignment's
+    // states and features fit them loosely: no misfit check yet.
     return false;
+  } else {
+    // Slower divergence (an accelerometer glitch the states follow without
+    // jumping): the features of the solve no longer fit the solved states.
+    std::vector<const double*> poses;
+    for (int k = 0; k <= frame_count_; ++k) poses.push_back(slots_[k].pose);
+    std::vector<double> mean_px;
+    for (const auto& kv : features_.tracks()) {
+      const FeatureTrack& f = kv.second;
+      if (features_.usable(f, windowSize()) && f.inv_depth > 0)
+        mean_px.push_back(meanReprojectionPx(f, poses, extrinsic_, focalLength()));
+    }
+    return imuContradictsVision(imuVisionAgreement(mean_px), reason);
   }
   *reason = buf;
   return true;

@@ -11,7 +11,11 @@
 namespace e2vins {
 namespace {
 
-const cv::Size kKltWindow(21, 21);
+// A small window drifts less: under forward motion the patch also scales
+// and shears, which a larger translation-only window follows worse (on the
+// simulator, 11 px halves the drift of 21 px tracks after 2 s and lowers the
+// 60 s ATE); the pyramid keeps the capture range.
+const cv::Size kKltWindow(11, 11);
 constexpr int kKltLevels = 3;
 // The backward check starts at the original position, so it only has to
 // undo sub-pixel drift: two pyramid levels are plenty and cost less.
@@ -240,10 +244,9 @@ void FeatureTracker::seedNewCorners(const cv::Mat& gray, const cv::Mat* dynamici
   if (dynamicity != nullptr && !dynamicity->empty()) {
     allowed.setTo(0, *dynamicity > dyn_mask_thresh_);
   }
-  std::vector<cv::Point2f> corners;
-  // min distance 0 would make OpenCV skip the spacing test; 1 px is the same.
-  cv::goodFeaturesToTrack(gray, corners, wanted, kCornerQuality, std::max(1, min_dist_), allowed);
-  for (const cv::Point2f& c : corners) {
+  // min distance 0 would skip the spacing test; 1 px is the same.
+  corner_detector_.detect(gray, allowed, wanted, kCornerQuality, std::max(1, min_dist_), &corners_);
+  for (const cv::Point2f& c : corners_) {
     cv::Point2d xy;
     if (!insideImage(c, width_, height_) || !undistort(c, &xy)) continue;
     tracks->push_back(Track{next_id_++, 1, c, c, xy, xy, xy});

@@ -1,6 +1,7 @@
 // Config loader: valid VINS-Fusion style configs load to the right values and
 // every kind of bad config fails with one line naming the key and the file.
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <string>
@@ -47,6 +48,7 @@ class ConfigTest : public testing::Test {
     std::system(("mkdir -p " + dir_ + "/calib").c_str());
     std::ofstream(dir_ + "/calib/cam0.yaml") << kCalib;
   }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
   std::string write(const std::map<std::string, std::string>& keys) {
     const std::string path = dir_ + "/config.yaml";
     std::ofstream out(path);

@@ -155,6 +155,26 @@ TEST(Estimator, LosingAllFeaturesResetsWithReasonAndReinitializes) {
   EXPECT_TRUE(again);
 }
 
+TEST(Estimator, RestartRunsAStreamThatJumpedBackLikeAFreshEstimator) {
+  // Each sequence object draws its noise as it goes: one per run, same seed.
+  SyntheticSequence seq, first_pass, replayed;
+  Estimator fresh(seq.config(), deterministic());
+  const RunOutput expected = run(seq, fresh, 4.0);
+  Estimator est(seq.config(), deterministic());
+  run(first_pass, est, 6.0);
+  ASSERT_TRUE(est.initialized());
+  // Without restart the replayed IMU would be refused as older than the last sample.
+  est.restart();
+  EXPECT_FALSE(est.initialized());
+  const uint64_t dropped_before = est.droppedImu();
+  const RunOutput replay = run(replayed, est, 4.0);
+  EXPECT_EQ(est.droppedImu(), dropped_before);
+  ASSERT_FALSE(expected.est_p.empty());
+  EXPECT_EQ(replay.init_time, expected.init_time);
+  ASSERT_EQ(replay.est_p.size(), expected.est_p.size());
+  for (size_t k = 0; k < replay.est_p.size(); ++k) EXPECT_EQ(replay.est_p[k], expected.est_p[k]) << "frame " << k;
+}
+
 TEST(Estimator, BadInputIsRejectedWithoutCrashing) {
   SyntheticSequence seq;
   Estimator est(seq.config(), deterministic());

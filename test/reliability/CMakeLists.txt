@@ -37,3 +37,6 @@ if(TARGET feature_tracker_node AND TARGET event_frontend_node AND TARGET e2vins_
     ENVIRONMENT "${E2VINS_RELIABILITY_ENV};E2VINS_NODE_DIR=${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION}"
     TIMEOUT 300 LABELS "integration;reliability")
 endif()
+
+# The IMU-vs-vision consistency check of failure detection, on known geometry.
+e2vins_add_gtest(test_imu_consistency SOURCES test_imu_consistency.cpp LIBS e2vins_estimator)

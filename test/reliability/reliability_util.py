@@ -1,5 +1,6 @@
 """Shared helpers of the reliability tests: simulator base bags (made once,
 cached), fault injection and offline runs with their outputs read back."""
+import bisect
 import json
 import math
 import os
@@ -47,6 +48,38 @@ def base_sequence(name):
     return out
 
 
+def read_tum(path):
+    """(t, [tx ty tz qx qy qz qw]) rows of a TUM file, in file order."""
+    rows = []
+    for line in read_text(path).splitlines():
+        fields = line.split()
+        if fields and not line.startswith("#"):
+            values = [float(v) for v in fields]
+            rows.append((values[0], values[1:]))
+    return rows
+
+
+def distance_ratio(estimate, truth, t_from, t_to, max_step=0.3):
+    """Distance travelled by the estimate over [t_from, t_to] divided by the
+    truth's over the same steps. Only steps between consecutive poses less
+    than max_step s apart count, so a reset (a new world frame, after a gap)
+    adds nothing; the ratio is the estimate's scale, about 1 when it did not
+    diverge. The truth is taken at the nearest stamp (IMU rate)."""
+    stamps = [t for t, _ in truth]
+
+    def truth_at(t):
+        i = bisect.bisect_left(stamps, t)
+        i = min(range(max(i - 1, 0), min(i + 1, len(stamps))), key=lambda k: abs(stamps[k] - t))
+        return truth[i][1]
+
+    travelled, true = 0.0, 0.0
+    for (ta, pa), (tb, pb) in zip(estimate, estimate[1:]):
+        if t_from <= ta and tb <= t_to and 0 < tb - ta < max_step:
+            travelled += math.dist(pa[:3], pb[:3])
+            true += math.dist(truth_at(ta)[:3], truth_at(tb)[:3])
+    return travelled / true if true > 0 else float("nan")
+
+
 def config_with(base_dir, work_dir, **overrides):
     """A copy of the base config (same calibration) with keys replaced."""
     src = os.path.join(base_dir, "config", "e2vins.yaml")
@@ -84,14 +117,9 @@ class Run:
         summary = os.path.join(out_dir, "summary.json")
         self.summary = read_json(summary) if os.path.exists(summary) else {}
         self.dropped = self.summary.get("dropped", {})
-        self.trajectory = []   # (t, [tx ty tz qx qy qz qw]) in file order
-        self.trajectory_written = os.path.exists(os.path.join(out_dir, "trajectory_tum.txt"))
-        if self.trajectory_written:
-            for line in read_text(os.path.join(out_dir, "trajectory_tum.txt")).splitlines():
-                fields = line.split()
-                if fields and not line.startswith("#"):
-                    values = [float(v) for v in fields]
-                    self.trajectory.append((values[0], values[1:]))
+        trajectory = os.path.join(out_dir, "trajectory_tum.txt")
+        self.trajectory_written = os.path.exists(trajectory)
+        self.trajectory = read_tum(trajectory) if self.trajectory_written else []  # (t, [tx ty tz qx qy qz qw])
 
     def all_finite(self):
         return all(math.isfinite(v) for t, pose in self.trajectory for v in [t] + pose)

@@ -4,7 +4,6 @@ trajectory without NaN, counts each fault by kind in summary.json, resets
 and re-initializes where the data demands it. One simulator bag, faults
 injected by tools/fault_inject, one runner call per group of faults that
 cannot disturb each other."""
-import math
 import os
 import shutil
 import sys
@@ -159,42 +158,65 @@ class ImagesBlack(FaultRun):
         self.assertEqual(black, [], "poses published while the frames were black")
 
 
-def path_length(samples, t_from, t_to):
-    """Length of the polyline through the positions stamped in [t_from, t_to]."""
-    points = [p[:3] for t, p in samples if t_from <= t <= t_to]
-    return sum(math.dist(a, b) for a, b in zip(points, points[1:]))
+class ImuFault(FaultRun):
+    """An IMU fault that vision contradicts: it must be detected (a reset,
+    counted in summary.json, logged once with its reason) while the fault
+    lasts, then the estimator re-initializes and the trajectory after the
+    fault has the true scale. Never a silent divergence. Subclasses set
+    LASTS (s) and REASONS (the first reset names one of them)."""
+    LASTS, REASONS = 1.0, ()
 
-
-class ImuGyroGlitch(FaultRun):
-    """One second of gyroscope 5 rad/s off: either the failure is detected
-    (reset with its reason, logged once, then re-initialized) or the estimator
-    rides it out without diverging (path length after it close to the truth)."""
-    BASE, FAULTS, AT = "noev12", ("imu_gyro_glitch",), 4.0
-
-    def test_reset_with_reason_or_no_divergence(self):
+    def test_detected_with_reason(self):
         reasons = self.out.summary["reset_reasons"]
+        self.assertGreaterEqual(self.out.summary["resets"], 1, "fault not detected")
+        self.assertEqual(self.out.summary["resets"], len(reasons))
+        self.assertTrue(any(r in reasons[0] for r in self.REASONS), reasons)
         self.assertEqual(len(self.out.lines_with("reset: ")), self.out.summary["resets"])
-        if reasons:
-            self.assertTrue(all("jump" in r or "bias" in r or "tracked" in r for r in reasons), reasons)
-            return
-        truth = []
-        for line in ru.read_text(os.path.join(self.base_dir, "groundtruth.txt")).splitlines():
-            if line and not line.startswith("#"):
-                values = [float(v) for v in line.split()]
-                truth.append((values[0], values[1:]))
-        t_from, t_to = self.t0 + self.AT + 1.0, self.t0 + self.AT + 6.0
-        ratio = path_length(self.out.trajectory, t_from, t_to) / path_length(truth, t_from, t_to)
-        self.assertLess(abs(ratio - 1.0), 0.5, "no reset, and the path after the glitch is %.2fx the truth" % ratio)
 
-    def test_reinitialized_after_glitch(self):
-        self.assertPosesAfter(self.AT + 1.0 + 2.0, at_least=10)
+    def test_detected_while_the_fault_lasts(self):
+        # The first reset shows as the first gap in the poses: not before
+        # the fault (clean data), not after it (the divergence went unseen).
+        times = self.out.pose_times()
+        gap = next((a for a, b in zip(times, times[1:]) if b - a > 0.5), None)
+        self.assertIsNotNone(gap, "no gap in the poses: no reset")
+        self.assertGreaterEqual(gap - self.t0, self.AT - 0.2)
+        self.assertLess(gap - self.t0, self.AT + self.LASTS)
+
+    def test_reinitialized_with_true_scale(self):
+        self.assertPosesAfter(self.AT + self.LASTS + 2.0, at_least=8)
+        truth = ru.read_tum(os.path.join(self.base_dir, "groundtruth.txt"))
+        ratio = ru.distance_ratio(self.out.trajectory, truth, self.t0 + self.AT + self.LASTS, float("inf"))
+        self.assertLess(abs(ratio - 1.0), 0.3, "after the fault the path is %.2fx the truth" % ratio)
 
 
-class ImuAccGlitch(FaultRun):
-    """One second of accelerometer 40 m/s^2 off: the run must go on cleanly.
-    Known gap, tracked in the Reliability issue: the divergence that follows
-    (path ~10x the truth) is not yet detected as a failure."""
+class ImuGyroGlitch(ImuFault):
+    """One second of gyroscope 5 rad/s off."""
+    BASE, FAULTS, AT = "noev12", ("imu_gyro_glitch",), 4.0
+    REASONS = ("IMU contradicts vision", "jump")
+
+
+class ImuAccGlitch(ImuFault):
+    """One second of accelerometer 40 m/s^2 off: the states follow the IMU
+    without jumping (the scale then ran away to ~10x, undetected), but the
+    features stop fitting them."""
     BASE, FAULTS, AT = "noev12", ("imu_acc_glitch",), 4.0
+    REASONS = ("IMU contradicts vision",)
+
+
+class ImuGyroBiasOutOfRange(ImuFault):
+    """The gyroscope bias drifts to 1.5 rad/s over 5 s, then recovers. With a
+    bias random walk loose enough for the estimate to follow it (gyr_w 0.05),
+    the estimate leaves the 1 rad/s range: reset as bias out of range."""
+    BASE, FAULTS, AT, LASTS = "noev12", ("imu_gyro_drift",), 2.5, 5.0
+    CONFIG = {"gyr_w": 0.05}
+    REASONS = ("gyroscope bias too large",)
+
+    def test_bias_followed_the_drift_first(self):
+        # Up to the reset the estimate kept the true scale (the bias absorbed
+        # the drift instead of the states diverging).
+        truth = ru.read_tum(os.path.join(self.base_dir, "groundtruth.txt"))
+        ratio = ru.distance_ratio(self.out.trajectory, truth, self.t0 + self.AT, self.t0 + self.AT + self.LASTS)
+        self.assertLess(abs(ratio - 1.0), 0.3, "during the drift the path is %.2fx the truth" % ratio)
 
 
 class EventPackets(FaultRun):

@@ -10,12 +10,17 @@ name, so parallel tests and a user's roscore are left alone.
 """
 import contextlib
 import os
+import shutil
 import socket
 import subprocess
 import sys
 import tempfile
 import time
 import xmlrpc.client
+
+
+# Set in the yielded environment to keep the ROS log folder after the run.
+KEEP_LOGS = "E2VINS_KEEP_ROS_LOGS"
 
 
 def free_port():
@@ -64,6 +69,11 @@ def private_master(timeout=20.0):
             with contextlib.suppress(ProcessLookupError):
                 os.killpg(master.pid, 9)
         log.close()
+        # The node logs matter only when something failed (see main).
+        if env.get(KEEP_LOGS) or sys.exc_info()[0] is not None:
+            print("private master: ROS logs kept in %s" % env["ROS_LOG_DIR"], file=sys.stderr)
+        else:
+            shutil.rmtree(env["ROS_LOG_DIR"], ignore_errors=True)
 
 
 def selftest():
@@ -89,7 +99,10 @@ def main(argv):
         print(__doc__, file=sys.stderr)
         return 2
     with private_master() as env:
-        return subprocess.call(argv, env=env)
+        code = subprocess.call(argv, env=env)
+        if code != 0:
+            env[KEEP_LOGS] = "1"
+        return code
 
 
 if __name__ == "__main__":

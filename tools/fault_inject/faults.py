@@ -93,6 +93,24 @@ def _imu_offset(field, axis, offset, length):
     return fault
 
 
+def _imu_ramp(field, axis, peak, length):
+    """Adds an offset growing linearly from 0 to `peak` over `length` seconds,
+    then gone (a drifting bias, e.g. thermal, until the sensor recovers)."""
+    def fault(records, ctx):
+        out, n = [], 0
+        for r in records:
+            rel = ctx.rel(r) - ctx.at
+            if r.topic == ctx.imu_topic and 0.0 <= rel < length:
+                msg = r.message()
+                vector = getattr(msg, field)
+                setattr(vector, axis, getattr(vector, axis) + peak * rel / length)
+                r = r.with_message(msg)
+                n += 1
+            out.append(r)
+        return out, {"samples": n, "peak": peak, "to_s": ctx.at + length}
+    return fault
+
+
 def imu_half_rate(records, ctx):
     out, index, removed = [], 0, 0
     for r in records:
@@ -323,6 +341,9 @@ FAULTS = {
     "imu_half_rate": imu_half_rate,
     "imu_gyro_glitch": _imu_offset("angular_velocity", "z", 5.0, 1.0),
     "imu_acc_glitch": _imu_offset("linear_acceleration", "x", 40.0, 1.0),
+    # A gyroscope bias drifting to 1.5 rad/s (beyond the estimator's 1 rad/s
+    # range) over 5 s: a bias estimate free to follow it leaves the range.
+    "imu_gyro_drift": _imu_ramp("angular_velocity", "z", 1.5, 5.0),
     "image_wrong_size": image_wrong_size,
     "image_rgb8": _convert_all(to_rgb8),
     "image_mono8": _convert_all(to_mono8),

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <string>
 
@@ -22,16 +23,27 @@ const char* const kCamera =
     "distortion_parameters:\n   k1: -0.1\n   k2: 0.01\n   p1: 0.0\n   p2: 0.0\n"
     "projection_parameters:\n   fx: 260.0\n   fy: 260.0\n   cx: 173.0\n   cy: 130.0\n";
 
-// One private folder per process, made on first use.
-const std::string& workDir() {
-  static const std::string dir = [] {
+// One private folder per process, made on first use and removed when the
+// process exits normally (libFuzzer's run limits end with exit()).
+class WorkDir {
+ public:
+  WorkDir() {
     char pattern[] = "/tmp/e2vins_fuzz_config_XXXXXX";
     const char* made = mkdtemp(pattern);
     if (!made) std::abort();
-    std::ofstream(std::string(made) + "/cam0.yaml") << kCamera;
-    return std::string(made);
-  }();
-  return dir;
+    path_ = made;
+    std::ofstream(path_ + "/cam0.yaml") << kCamera;
+  }
+  ~WorkDir() { std::filesystem::remove_all(path_); }
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+};
+
+const std::string& workDir() {
+  static const WorkDir dir;
+  return dir.path();
 }
 
 }  // namespace

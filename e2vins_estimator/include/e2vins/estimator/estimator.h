@@ -118,8 +118,13 @@ class Estimator {
   Eigen::Matrix4d bodyTCam() const;
   double td() const { return td_; }
   uint64_t droppedImu() const { return dropped_imu_; }
-  // Resets to the uninitialized state (keeps the IMU buffer).
+  // Resets to the uninitialized state after a failure. Keeps the IMU that
+  // already arrived (it belongs to the coming frames) and the calibration.
   void reset();
+  // Starts over as a freshly constructed estimator would (the weight update
+  // and the dropped-sample count stay): also forgets the IMU, its last time
+  // and the estimated calibration, for a stream that jumped back in time.
+  void restart();
 
  private:
   struct Slot;
@@ -140,6 +145,8 @@ class Estimator {
   WindowPoses windowPosesForFeatures() const;
   void updateLatestState();
   void gaugeFix(const Eigen::Vector3d& p0, const Eigen::Quaterniond& q0);
+  void loadCalibrationFromConfig();
+  void clearLatestState();
 
   Config config_;
   EstimatorOptions options_;

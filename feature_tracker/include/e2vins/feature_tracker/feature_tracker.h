@@ -11,6 +11,7 @@
 
 #include "e2vins/common/config.h"
 #include "e2vins/common/types.h"
+#include "e2vins/feature_tracker/corner_detector.h"
 #include "e2vins/feature_tracker/publish_gate.h"
 
 namespace e2vins {
@@ -90,6 +91,8 @@ class FeatureTracker {
   std::vector<cv::Mat> prev_pyramid_;
   std::vector<cv::Mat> spare_pyramid_;  // buffers reused for the next frame's pyramid
   cv::Mat seed_mask_;                   // reused: where new corners may go
+  CornerDetector corner_detector_;
+  std::vector<cv::Point2f> corners_;    // reused: the new corners of a frame
   std::vector<Track> tracks_;
   double prev_t_ = 0.0;
   bool has_prev_ = false;
