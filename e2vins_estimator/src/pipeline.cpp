@@ -31,18 +31,13 @@ Pipeline::Pipeline(const Config& config, RunOutputs* outputs, const PipelineOpti
       events_ = std::make_unique<EventFrontend>(config_);
   }
   feature_dynamicity_ = std::make_unique<FeatureDynamicityTracker>(config_.event_momentum);
-  estimator_ = makeEstimator();
-}
-
-std::unique_ptr<Estimator> Pipeline::makeEstimator() {
   EstimatorOptions estimator_options;
   estimator_options.deterministic = options_.deterministic;
-  auto estimator = std::make_unique<Estimator>(config_, estimator_options);
-  estimator->setWeightUpdate(WeightRoundFn([this](const WeightRound& round,
-                                                 std::map<int64_t, FeatureWeightState>* weights) {
+  estimator_ = std::make_unique<Estimator>(config_, estimator_options);
+  estimator_->setWeightUpdate(WeightRoundFn([this](const WeightRound& round,
+                                                   std::map<int64_t, FeatureWeightState>* weights) {
     return updateFeatureWeights(round, weights);
   }));
-  return estimator;
 }
 
 bool Pipeline::updateFeatureWeights(const WeightRound& round, std::map<int64_t, FeatureWeightState>* weights) {
@@ -126,9 +121,9 @@ void Pipeline::resetAll(const std::string& reason) {
   log("reset: " + reason);
   ++stats_.resets;
   stats_.reset_reasons.push_back(reason);
-  // A fresh estimator, not Estimator::reset(): that keeps the IMU buffer and
-  // its last time, so after a jump back every new sample would be refused.
-  estimator_ = makeEstimator();
+  // restart(), not reset(): reset() keeps the IMU buffer and its last time,
+  // so after a jump back every new sample would be refused.
+  estimator_->restart();
   if (tracker_) tracker_->reset();
   feature_dynamicity_->clear();
   if (events_) events_ = std::make_unique<EventFrontend>(config_);

@@ -112,7 +112,6 @@ class Pipeline {
   FrameReport processImage(const PendingImage& image);
   FrameReport runEstimator(FeatureFrame frame, FrameReport report);
   void resetAll(const std::string& reason);
-  std::unique_ptr<Estimator> makeEstimator();
   void countEventBufferDrops(const EventStats& before, const EventStats& after);
   void log(const std::string& line) { log_.push_back(line); }
   // Step (b) of the alternating optimization; true: solve the states again.
