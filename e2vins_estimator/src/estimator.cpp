@@ -582,26 +582,13 @@ void Estimator::visualCosts(WeightRound* round) {
 }
 
 void Estimator::removeReprojectionOutliers() {
-  const double sqrt_info = focalLength() / kPixelSigma;
+  std::vector<const double*> poses;
+  for (int k = 0; k <= frame_count_; ++k) poses.push_back(slots_[k].pose);
   auto& tracks = features_.tracks();
   for (auto it = tracks.begin(); it != tracks.end();) {
     const FeatureTrack& f = it->second;
-    if (!features_.usable(f, windowSize()) || f.inv_depth <= 0) {
-      ++it;
-      continue;
-    }
-    double sum_px = 0.0;
-    int n = 0;
-    for (size_t k = 1; k < f.obs.size(); ++k) {
-      const int j = f.start_frame + static_cast<int>(k);
-      ReprojectionFactor factor(f.obs[0].pt, f.obs[k].pt, sqrt_info);
-      const double* params[] = {slots_[f.start_frame].pose, slots_[j].pose, extrinsic_, &f.inv_depth};
-      Eigen::Vector2d r;
-      if (!factor.Evaluate(params, r.data(), nullptr)) continue;
-      sum_px += r.norm() * kPixelSigma;  // residual is in units of kPixelSigma pixels
-      ++n;
-    }
-    if (n > 0 && sum_px / n > kOutlierReprojectionPx)
+    const bool judged = features_.usable(f, windowSize()) && f.inv_depth > 0;
+    if (judged && meanReprojectionPx(f, poses, extrinsic_, focalLength()) > kOutlierReprojectionPx)
       it = tracks.erase(it);
     else
       ++it;
