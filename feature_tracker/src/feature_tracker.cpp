@@ -8,6 +8,8 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/video/tracking.hpp>
 
+#include "e2vins/feature_tracker/affine_refinement.h"
+
 namespace e2vins {
 namespace {
 
@@ -160,6 +162,10 @@ std::vector<FeatureTracker::Track> FeatureTracker::followTracks(
       const cv::Point2f d = back_pts[i] - prev_pts[i];
       if (d.x * d.x + d.y * d.y > kForwardBackwardTolerance * kForwardBackwardTolerance) continue;
     }
+    // Where the affine fit fails (little texture, patch at the border) the
+    // KLT position is kept.
+    refineAffine(prev_pyramid_[0], pyramid[0], prev_pts[i], &cur_pts[i]);
+    if (!insideImage(cur_pts[i], width_, height_)) continue;
     Track tr = tracks_[i];
     tr.prev_pixel = tr.pixel;
     tr.prev_normalized = tr.normalized;

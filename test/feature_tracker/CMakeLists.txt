@@ -4,6 +4,9 @@ e2vins_add_gtest(test_feature_tracker
 e2vins_add_gtest(test_corner_detector
   SOURCES test_corner_detector.cpp
   LIBS e2vins_feature_tracker)
+e2vins_add_gtest(test_affine_refinement
+  SOURCES test_affine_refinement.cpp
+  LIBS e2vins_feature_tracker)
 e2vins_add_gtest(test_grayscale
   SOURCES test_grayscale.cpp
   LIBS e2vins_feature_tracker)
