@@ -78,17 +78,18 @@ namespace {
 
 struct LevelSpec {
   double oncoming, overtaking, crossing_car, pedestrian_crossing, pedestrian_walking, truck;
+  double truck_crossing;
   double size;
 };
 
 LevelSpec specFor(DynamicLevel level) {
   switch (level) {
-    case DynamicLevel::kNone: return {0, 0, 0, 0, 0, 0, 1.0};
-    case DynamicLevel::kLow: return {0.04, 0.025, 0.02, 0.08, 0.05, 0.0, 0.9};
-    case DynamicLevel::kMid: return {0.08, 0.05, 0.04, 0.15, 0.1, 0.02, 1.0};
-    case DynamicLevel::kHigh: return {0.15, 0.1, 0.07, 0.3, 0.2, 0.05, 1.15};
+    case DynamicLevel::kNone: return {0, 0, 0, 0, 0, 0, 0, 1.0};
+    case DynamicLevel::kLow: return {0.04, 0.025, 0.02, 0.08, 0.05, 0.0, 0.0, 0.9};
+    case DynamicLevel::kMid: return {0.08, 0.05, 0.04, 0.15, 0.1, 0.02, 0.03, 1.0};
+    case DynamicLevel::kHigh: return {0.15, 0.1, 0.07, 0.3, 0.2, 0.05, 0.12, 1.15};
   }
-  return {0, 0, 0, 0, 0, 0, 1.0};
+  return {0, 0, 0, 0, 0, 0, 0, 1.0};
 }
 
 // Cruise at v, brake over `ramp` s to a stop at t_stop, wait `wait` s, speed up again.
@@ -193,7 +194,8 @@ class Builder {
     // Crossers reach the road centre at t_c, well ahead of the camera, and
     // may wait at the kerb first. They are off the ego lane before it arrives.
     auto crossing = [&](const Eigen::Vector3d& along, const char* kind, double rate, double v_lo,
-                        double v_hi, double kerb, double ramp, double p_stop, int texture) {
+                        double v_hi, double kerb, double ramp, double p_stop, int texture, double ahead_lo,
+                        double ahead_hi) {
       for (double t_c : times(rate, 4.0)) {
         Agent a;
         a.kind = kind;
@@ -209,11 +211,13 @@ class Builder {
         } else {
           a.profile = SpeedProfile({{0.0, v}});
         }
-        add(a, t_c, {egoX(t_c) + uniform(15.0, 35.0), 0.0, along.z()});
+        add(a, t_c, {egoX(t_c) + uniform(ahead_lo, ahead_hi), 0.0, along.z()});
       }
     };
-    crossing(car, "car_crossing", spec.crossing_car, 4.0, 7.0, 5.5, 1.0, 0.4, 4);
-    crossing(person, "pedestrian_crossing", spec.pedestrian_crossing, 1.0, 1.6, 4.3, 0.3, 0.5, 3);
+    crossing(car, "car_crossing", spec.crossing_car, 4.0, 7.0, 5.5, 1.0, 0.4, 4, 15.0, 35.0);
+    crossing(person, "pedestrian_crossing", spec.pedestrian_crossing, 1.0, 1.6, 4.3, 0.3, 0.5, 3, 15.0, 35.0);
+    // Long vehicles crossing nearer fill much of the view for seconds: the case that drags plain VIO.
+    crossing(truck, "truck_crossing", spec.truck_crossing, 3.0, 6.0, 8.0, 1.5, 0.3, 4, 14.0, 28.0);
 
     for (double t_m : times(spec.pedestrian_walking, 6.0)) {
       Agent a;
