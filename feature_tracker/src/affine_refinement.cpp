@@ -1,10 +1,8 @@
 #include "e2vins/feature_tracker/affine_refinement.h"
 
 #include <cmath>
-#include <vector>
 
 #include <Eigen/Cholesky>
-#include <Eigen/Core>
 #include <Eigen/LU>
 
 namespace e2vins {
@@ -41,39 +39,49 @@ using Matrix7 = Eigen::Matrix<double, 7, 7>;
 }  // namespace
 
 // Inverse compositional Gauss-Newton: the Jacobian and Hessian come from the
-// template (the patch in `prev`) once, each iteration only resamples `next`.
-// Parameters: the 2x2 deformation, the translation, a brightness offset.
-bool refineAffine(const cv::Mat& prev, const cv::Mat& next, const cv::Point2f& anchor, cv::Point2f* point,
-                  const AffineRefinementParams& params) {
-  CV_Assert(prev.type() == CV_8UC1 && next.type() == CV_8UC1);
+// template once, each alignment only resamples the new image. Parameters:
+// the 2x2 deformation, the translation, a brightness offset.
+bool AffineTemplate::build(const cv::Mat& image, const cv::Point2f& point, const AffineRefinementParams& params) {
+  CV_Assert(image.type() == CV_8UC1);
+  valid_ = false;
   const int h = params.half_window;
+  if (!patchInside(image, Eigen::Matrix2f::Identity(), Eigen::Vector2f(point.x, point.y), h, 1.0f)) return false;
   const int side = 2 * h + 1;
-  const Eigen::Vector2f anchor_v(anchor.x, anchor.y);
-  if (!patchInside(prev, Eigen::Matrix2f::Identity(), anchor_v, h, 1.0f)) return false;
-
-  std::vector<float> templ(side * side);
-  std::vector<Vector7> jacobian(side * side);
+  half_window_ = h;
+  intensity_.resize(side * side);
+  jacobian_.resize(side * side);
   Matrix7 hessian = Matrix7::Zero();
   for (int dy = -h, k = 0; dy <= h; ++dy) {
     for (int dx = -h; dx <= h; ++dx, ++k) {
-      const float x = anchor.x + dx, y = anchor.y + dy;
-      templ[k] = bilinear(prev, x, y);
-      const double gx = 0.5 * (bilinear(prev, x + 1, y) - bilinear(prev, x - 1, y));
-      const double gy = 0.5 * (bilinear(prev, x, y + 1) - bilinear(prev, x, y - 1));
-      jacobian[k] << gx * dx, gx * dy, gy * dx, gy * dy, gx, gy, 1.0;
-      hessian.selfadjointView<Eigen::Lower>().rankUpdate(jacobian[k]);
+      const float x = point.x + dx, y = point.y + dy;
+      intensity_[k] = bilinear(image, x, y);
+      const double gx = 0.5 * (bilinear(image, x + 1, y) - bilinear(image, x - 1, y));
+      const double gy = 0.5 * (bilinear(image, x, y + 1) - bilinear(image, x, y - 1));
+      jacobian_[k] << gx * dx, gx * dy, gy * dx, gy * dy, gx, gy, 1.0;
+      hessian.selfadjointView<Eigen::Lower>().rankUpdate(jacobian_[k]);
     }
   }
   hessian = hessian.selfadjointView<Eigen::Lower>();
-  const Eigen::LDLT<Matrix7> solver(hessian);
   // Without texture in both directions the translation is not determined.
   const Eigen::Matrix2d translation_block = hessian.block<2, 2>(4, 4);
-  if (solver.info() != Eigen::Success || !solver.isPositive() ||
-      translation_block.determinant() < 1e-6 * translation_block.trace() * translation_block.trace() + 1e-9)
+  if (translation_block.determinant() < 1e-6 * translation_block.trace() * translation_block.trace() + 1e-9)
     return false;
+  const Eigen::LDLT<Matrix7> solver(hessian);
+  if (solver.info() != Eigen::Success || !solver.isPositive()) return false;
+  hessian_inverse_ = solver.solve(Matrix7::Identity());
+  if (!hessian_inverse_.allFinite()) return false;
+  valid_ = true;
+  return true;
+}
 
+bool AffineTemplate::align(const cv::Mat& next, cv::Point2f* point, Eigen::Matrix2f* warp,
+                           const AffineRefinementParams& params) const {
+  CV_Assert(next.type() == CV_8UC1);
+  if (!valid_) return false;
+  const int h = half_window_;
   const Eigen::Vector2f start(point->x, point->y);
-  Eigen::Matrix2f a = Eigen::Matrix2f::Identity();
+  const Eigen::Matrix2f start_warp = *warp;
+  Eigen::Matrix2f a = start_warp;
   Eigen::Vector2f t = start;
   double bias = 0.0;
   bool converged = false;
@@ -83,11 +91,10 @@ bool refineAffine(const cv::Mat& prev, const cv::Mat& next, const cv::Point2f& a
     for (int dy = -h, k = 0; dy <= h; ++dy) {
       for (int dx = -h; dx <= h; ++dx, ++k) {
         const Eigen::Vector2f p = t + a * Eigen::Vector2f(dx, dy);
-        const double error = bilinear(next, p.x(), p.y()) - templ[k] - bias;
-        rhs += jacobian[k] * error;
+        rhs += jacobian_[k] * (bilinear(next, p.x(), p.y()) - intensity_[k] - bias);
       }
     }
-    const Vector7 delta = solver.solve(rhs);
+    const Vector7 delta = hessian_inverse_ * rhs;
     Eigen::Matrix2f step_a;
     step_a << 1.0f + static_cast<float>(delta(0)), static_cast<float>(delta(1)), static_cast<float>(delta(2)),
         1.0f + static_cast<float>(delta(3));
@@ -104,10 +111,19 @@ bool refineAffine(const cv::Mat& prev, const cv::Mat& next, const cv::Point2f& a
   }
   if (!converged) return false;
   if ((t - start).norm() > params.max_shift) return false;
-  if ((a - Eigen::Matrix2f::Identity()).cwiseAbs().maxCoeff() > params.max_deformation) return false;
+  if ((a - start_warp).cwiseAbs().maxCoeff() > params.max_deformation) return false;
   if (!patchInside(next, a, t, h, 0.0f)) return false;
   *point = cv::Point2f(t.x(), t.y());
+  *warp = a;
   return true;
+}
+
+bool refineAffine(const cv::Mat& prev, const cv::Mat& next, const cv::Point2f& anchor, cv::Point2f* point,
+                  const AffineRefinementParams& params) {
+  AffineTemplate patch;
+  if (!patch.build(prev, anchor, params)) return false;
+  Eigen::Matrix2f warp = Eigen::Matrix2f::Identity();
+  return patch.align(next, point, &warp, params);
 }
 
 }  // namespace e2vins

@@ -23,6 +23,9 @@ constexpr int kKltLevels = 3;
 // undo sub-pixel drift: two pyramid levels are plenty and cost less.
 constexpr int kBackwardKltLevels = 1;
 constexpr double kForwardBackwardTolerance = 0.5;  // px
+// The anchor patch is renewed once the view of it has been stretched or
+// sheared this much (|entry of A - I|): further, its resampling blurs.
+constexpr float kMaxAnchorDeformation = 0.3f;
 constexpr int kBorder = 1;                         // px kept clear at the image edge
 constexpr double kCornerQuality = 0.01;
 // The fundamental-matrix test runs on undistorted points rendered by a
@@ -162,11 +165,9 @@ std::vector<FeatureTracker::Track> FeatureTracker::followTracks(
       const cv::Point2f d = back_pts[i] - prev_pts[i];
       if (d.x * d.x + d.y * d.y > kForwardBackwardTolerance * kForwardBackwardTolerance) continue;
     }
-    // Where the affine fit fails (little texture, patch at the border) the
-    // KLT position is kept.
-    refineAffine(prev_pyramid_[0], pyramid[0], prev_pts[i], &cur_pts[i]);
-    if (!insideImage(cur_pts[i], width_, height_)) continue;
     Track tr = tracks_[i];
+    refineMatch(prev_pyramid_[0], pyramid[0], prev_pts[i], &cur_pts[i], &tr);
+    if (!insideImage(cur_pts[i], width_, height_)) continue;
     tr.prev_pixel = tr.pixel;
     tr.prev_normalized = tr.normalized;
     tr.pixel = cur_pts[i];
@@ -175,6 +176,33 @@ std::vector<FeatureTracker::Track> FeatureTracker::followTracks(
     survivors.push_back(tr);
   }
   return survivors;
+}
+
+void FeatureTracker::refineMatch(const cv::Mat& prev, const cv::Mat& next, const cv::Point2f& prev_point,
+                                 cv::Point2f* point, Track* track) const {
+  const AffineRefinementParams params;
+  if (track->anchor) {
+    cv::Point2f refined = *point;
+    Eigen::Matrix2f warp = track->anchor_warp;
+    if (track->anchor->align(next, &refined, &warp, params) &&
+        (warp - Eigen::Matrix2f::Identity()).cwiseAbs().maxCoeff() <= kMaxAnchorDeformation) {
+      *point = refined;
+      track->anchor_warp = warp;
+      return;
+    }
+  }
+  // No anchor yet, or it no longer matches (the view changed too much):
+  // one step frame to frame, and a new anchor where the track now is.
+  // Where even that fails (little texture, patch at the border) the KLT
+  // position is kept.
+  refineAffine(prev, next, prev_point, point, params);
+  auto anchor = std::make_shared<AffineTemplate>();
+  if (anchor->build(next, *point, params)) {
+    track->anchor = std::move(anchor);
+  } else {
+    track->anchor.reset();
+  }
+  track->anchor_warp = Eigen::Matrix2f::Identity();
 }
 
 void FeatureTracker::rejectByFundamentalMatrix(std::vector<Track>* tracks) const {

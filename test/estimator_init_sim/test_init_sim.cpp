@@ -133,18 +133,10 @@ TEST_P(InitOnSimulator, By3sGravityWithin1DegreeScaleWithin2PercentOfExactPoseAl
 }
 
 INSTANTIATE_TEST_SUITE_P(LevelNone, InitOnSimulator,
-                         testing::Values(Case{sim::LayoutKind::kEcmd, 3, false}, Case{sim::LayoutKind::kViode, 1, false},
+                         testing::Values(Case{sim::LayoutKind::kEcmd, 1, false}, Case{sim::LayoutKind::kEcmd, 2, false},
+                                         Case{sim::LayoutKind::kEcmd, 3, false}, Case{sim::LayoutKind::kViode, 1, false},
                                          Case{sim::LayoutKind::kViode, 2, false},
                                          Case{sim::LayoutKind::kViode, 3, false}),
-                         caseName);
-// Known gap (issue 4), kept runnable with --gtest_also_run_disabled_tests:
-// on the 262 px ECMD focal length the tracks' sub-pixel error costs the
-// window SfM 2-3 % of scale against the exact-pose oracle (ratio 0.976 and
-// 0.973). It is the tracking: the tracked points are 0.25-0.3 px rms off
-// observations made consistent with the true poses, and with those the
-// initializer reproduces the oracle to 1e-4.
-INSTANTIATE_TEST_SUITE_P(DISABLED_KnownGap, InitOnSimulator,
-                         testing::Values(Case{sim::LayoutKind::kEcmd, 1, false}, Case{sim::LayoutKind::kEcmd, 2, false}),
                          caseName);
 
 class InitNoiseFreeImu : public testing::TestWithParam<Case> {};
@@ -162,10 +154,8 @@ TEST_P(InitNoiseFreeImu, By3sGravityWithin1DegreeScaleWithin2PercentOfTruth) {
   RecordProperty("gravity_deg", std::to_string(f.gravity_deg));
 }
 
-INSTANTIATE_TEST_SUITE_P(LevelNone, InitNoiseFreeImu, testing::Values(Case{sim::LayoutKind::kViode, 1, true}),
-                         caseName);
-// The same tracking error with a perfect IMU: scale 0.976 of truth (see above).
-INSTANTIATE_TEST_SUITE_P(DISABLED_KnownGap, InitNoiseFreeImu, testing::Values(Case{sim::LayoutKind::kEcmd, 1, true}),
+INSTANTIATE_TEST_SUITE_P(LevelNone, InitNoiseFreeImu,
+                         testing::Values(Case{sim::LayoutKind::kEcmd, 1, true}, Case{sim::LayoutKind::kViode, 1, true}),
                          caseName);
 
 }  // namespace

@@ -101,6 +101,67 @@ TEST(AffineRefinement, KeepsSubPixelShifts) {
   }
 }
 
+// A drive towards a textured wall: frame k is the base image zoomed by
+// 1.5 % per frame about the centre, with sensor noise. Frame-to-frame
+// matching adds every frame's error to the track; matching against the
+// first patch with the accumulated warp does not.
+TEST(AffineRefinement, AnchoredMatchingDoesNotAccumulateError) {
+  // Low contrast (a quarter of the usual), so that the noise matters.
+  cv::Mat base;
+  texture(9).convertTo(base, CV_8U, 0.25, 96.0);
+  const cv::Point2f centre(0.5f * kWidth, 0.5f * kHeight), no_shift(0.0f, 0.0f);
+  constexpr int kFrames = 25;
+  cv::RNG rng(4);
+  std::vector<cv::Mat> frames;
+  for (int k = 0; k < kFrames; ++k) {
+    cv::Mat f;
+    zoomed(base, centre, std::pow(1.015, k), no_shift).convertTo(f, CV_32F);
+    cv::Mat noise(f.size(), CV_32F);
+    rng.fill(noise, cv::RNG::NORMAL, 0.0, 2.0);
+    f += noise;
+    frames.push_back(test::to8u(f));
+  }
+  // Points that stay inside the image to the last frame.
+  std::vector<cv::Point2f> starts;
+  for (const cv::Point2f& p : gridPoints(12, 24))
+    if (cv::norm(p - centre) < 75.0) starts.push_back(p);
+  ASSERT_GT(starts.size(), 50u);
+
+  std::vector<double> chained_error, anchored_error;
+  int chained_failures = 0, anchored_failures = 0;
+  for (const cv::Point2f& start : starts) {
+    cv::Point2f chained = start, anchored = start;
+    AffineTemplate anchor;
+    ASSERT_TRUE(anchor.build(frames[0], start, AffineRefinementParams()));
+    Eigen::Matrix2f warp = Eigen::Matrix2f::Identity();
+    bool chained_ok = true, anchored_ok = true;
+    for (int k = 1; k < kFrames; ++k) {
+      const double step = std::pow(1.015, k) / std::pow(1.015, k - 1);
+      // Guesses as KLT would give them: near, not exact.
+      cv::Point2f next = centre + step * (chained - centre);
+      chained_ok = chained_ok && refineAffine(frames[k - 1], frames[k], chained, &next);
+      chained = next;
+      cv::Point2f a = centre + step * (anchored - centre);
+      anchored_ok = anchored_ok && anchor.align(frames[k], &a, &warp, AffineRefinementParams());
+      anchored = a;
+    }
+    chained_failures += chained_ok ? 0 : 1;
+    anchored_failures += anchored_ok ? 0 : 1;
+    if (!chained_ok || !anchored_ok) continue;
+    const cv::Point2f truth = mapped(start, centre, std::pow(1.015, kFrames - 1), no_shift);
+    chained_error.push_back(cv::norm(chained - truth));
+    anchored_error.push_back(cv::norm(anchored - truth));
+  }
+  std::printf("[ failures ] frame to frame %d, anchored %d of %zu\n", chained_failures, anchored_failures, starts.size());
+  EXPECT_LT(anchored_failures, 0.05 * starts.size());
+  ASSERT_GT(anchored_error.size(), 0.5 * starts.size());
+  const double chained = median(chained_error), anchored = median(anchored_error);
+  std::printf("[ %d frames, zoom %.2f ] median end-point error: frame to frame %.3f px, anchored %.3f px\n", kFrames,
+              std::pow(1.015, kFrames - 1), chained, anchored);
+  EXPECT_LT(anchored, 0.15);
+  EXPECT_LT(anchored, 0.6 * chained);
+}
+
 TEST(AffineRefinement, LeavesThePointWhereThereIsNothingToFit) {
   const cv::Mat flat(kHeight, kWidth, CV_8UC1, cv::Scalar(128));
   cv::Point2f point(100.2f, 80.7f);

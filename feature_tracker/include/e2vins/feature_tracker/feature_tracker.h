@@ -11,6 +11,7 @@
 
 #include "e2vins/common/config.h"
 #include "e2vins/common/types.h"
+#include "e2vins/feature_tracker/affine_refinement.h"
 #include "e2vins/feature_tracker/corner_detector.h"
 #include "e2vins/feature_tracker/publish_gate.h"
 
@@ -64,7 +65,15 @@ class FeatureTracker {
     cv::Point2d normalized;       // undistorted (z = 1) of pixel
     cv::Point2d prev_normalized;  // undistorted of prev_pixel
     cv::Point2d published_normalized;  // undistorted at the last published frame
+    // The patch the track is matched against, and the warp from it to the
+    // current image (see affine_refinement.h); empty until the first match.
+    std::shared_ptr<const AffineTemplate> anchor;
+    Eigen::Matrix2f anchor_warp = Eigen::Matrix2f::Identity();
   };
+  // Refines a KLT match: against the track's anchor patch, else frame to
+  // frame (then the anchor is renewed at the new position).
+  void refineMatch(const cv::Mat& prev, const cv::Mat& next, const cv::Point2f& prev_point, cv::Point2f* point,
+                   Track* track) const;
 
   void validateInput(double t, const cv::Mat& gray, const cv::Mat* dynamicity) const;
   std::vector<Track> followTracks(const std::vector<cv::Mat>& pyramid) const;
