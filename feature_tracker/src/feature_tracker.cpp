@@ -133,7 +133,7 @@ bool FeatureTracker::undistort(const cv::Point2f& pixel, cv::Point2d* normalized
 }
 
 std::vector<FeatureTracker::Track> FeatureTracker::followTracks(
-    const std::vector<cv::Mat>& pyramid, bool refine) const {
+    const std::vector<cv::Mat>& pyramid) const {
   std::vector<Track> survivors;
   if (tracks_.empty() || prev_pyramid_.empty()) return survivors;
 
@@ -166,7 +166,7 @@ std::vector<FeatureTracker::Track> FeatureTracker::followTracks(
       if (d.x * d.x + d.y * d.y > kForwardBackwardTolerance * kForwardBackwardTolerance) continue;
     }
     Track tr = tracks_[i];
-    if (refine) refineMatch(prev_pyramid_[0], pyramid[0], prev_pts[i], &cur_pts[i], &tr);
+    refineMatch(prev_pyramid_[0], pyramid[0], prev_pts[i], &cur_pts[i], &tr);
     if (!insideImage(cur_pts[i], width_, height_)) continue;
     tr.prev_pixel = tr.pixel;
     tr.prev_normalized = tr.normalized;
@@ -293,14 +293,12 @@ FeatureFrame FeatureTracker::track(double t, const cv::Mat& gray, const cv::Mat*
   // Built into last-but-one frame's buffers: no large allocations per frame.
   cv::buildOpticalFlowPyramid(gray, spare_pyramid_, kKltWindow, kKltLevels);
 
-  // The costly parts only on frames passed on (the others are just tracked
-  // through): the affine refinement against the anchor patches (it also
-  // corrects the KLT steps of the frames in between), the epipolar test
-  // against the last published frame, which also gives it more parallax, and
-  // the corner search.
-  const bool publish = gate_.admit(t);
-  std::vector<Track> tracks = followTracks(spare_pyramid_, publish);
+  std::vector<Track> tracks = followTracks(spare_pyramid_);
   cullCrowded(&tracks);
+  // The costly parts only on frames passed on (the others are just tracked
+  // through): the epipolar test against the last published frame, which also
+  // gives it more parallax, and the corner search.
+  const bool publish = gate_.admit(t);
   if (publish) {
     rejectByFundamentalMatrix(&tracks);
     seedNewCorners(gray, dynamicity, &tracks);

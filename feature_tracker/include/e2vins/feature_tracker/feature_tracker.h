@@ -76,8 +76,7 @@ class FeatureTracker {
                    Track* track) const;
 
   void validateInput(double t, const cv::Mat& gray, const cv::Mat* dynamicity) const;
-  // KLT from the previous frame; `refine`: then the affine refinement too.
-  std::vector<Track> followTracks(const std::vector<cv::Mat>& pyramid, bool refine) const;
+  std::vector<Track> followTracks(const std::vector<cv::Mat>& pyramid) const;
   void rejectByFundamentalMatrix(std::vector<Track>* tracks) const;
   void cullCrowded(std::vector<Track>* tracks) const;
   void seedNewCorners(const cv::Mat& gray, const cv::Mat* dynamicity, std::vector<Track>* tracks);
