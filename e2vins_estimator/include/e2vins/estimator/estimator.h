@@ -45,7 +45,10 @@ struct EstimatorOptions {
   // Single-threaded Ceres and no wall-clock limit (max_solver_time ignored,
   // max_num_iterations still applies): results independent of machine load.
   bool deterministic = false;
-  int num_threads = 2;         // used when not deterministic
+  // Ceres threads when not deterministic. One: a window of ~10 frames and
+  // ~150 landmarks is too small to split, and a second thread cost more in
+  // synchronization than it saved (viode 60 s: 21-25 s wall with 2, 19-20 s with 1).
+  int num_threads = 1;
 };
 
 struct EstimatorResult {
