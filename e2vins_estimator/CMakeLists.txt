@@ -2,7 +2,9 @@ file(GLOB E2VINS_estimator_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}
 if(E2VINS_estimator_SOURCES)
   add_library(e2vins_estimator ${E2VINS_estimator_SOURCES})
   target_include_directories(e2vins_estimator PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-  target_link_libraries(e2vins_estimator PUBLIC e2vins_common e2vins_feature_tracker e2vins_event_frontend Ceres::ceres)
+  find_package(Threads REQUIRED)
+  target_link_libraries(e2vins_estimator PUBLIC e2vins_common e2vins_feature_tracker e2vins_event_frontend Ceres::ceres
+                        Threads::Threads)
 endif()
 
 # Nodes and the offline runner (ROS adapters), built once the pipeline is in.

@@ -31,7 +31,8 @@ namespace {
 const char* const kUsage =
     "usage: e2vins_offline --config C.yaml --bag B.bag --out DIR [options]\n"
     "  --mode off|residual|events   override dynamicity_mode of the config\n"
-    "  --deterministic              single-threaded, bit-identical runs\n"
+    "  --deterministic              bit-identical runs (one Ceres thread, no solver time limit)\n"
+    "  --sequential                 estimator on the reading thread, not beside it (slower, same results)\n"
     "  --start S                    skip the first S seconds of the bag\n"
     "  --duration S                 process only S seconds\n"
     "  --events-txt FILE            events from a 't x y p' text file instead of the bag\n"
@@ -41,7 +42,7 @@ const char* const kUsage =
 
 struct Options {
   std::string config, bag, out, mode, events_txt, dump_dynamicity;
-  bool deterministic = false, quiet = false, verbose = false;
+  bool deterministic = false, sequential = false, quiet = false, verbose = false;
   double start = 0.0, duration = -1.0;
 };
 
@@ -75,6 +76,7 @@ Options parseOptions(int argc, char** argv) {
     else if (arg == "--start") o.start = parseSeconds(arg, value());
     else if (arg == "--duration") o.duration = parseSeconds(arg, value());
     else if (arg == "--deterministic") o.deterministic = true;
+    else if (arg == "--sequential") o.sequential = true;
     else if (arg == "--quiet") o.quiet = true;
     else if (arg == "--verbose") o.verbose = true;
     else if (arg == "--help" || arg == "-h") {
@@ -184,6 +186,7 @@ int main(int argc, char** argv) {
   }
   e2vins::PipelineOptions pipeline_options;
   pipeline_options.deterministic = options.deterministic;
+  pipeline_options.overlap_back_end = !options.sequential;
   e2vins::Pipeline pipeline(config, outputs.get(), pipeline_options);
 
   // Events from a text file are merged in by time as the bag advances.
@@ -331,6 +334,7 @@ int main(int argc, char** argv) {
   summary.set("wall_time_s", wall);
   summary.set("real_time_factor", wall > 0 ? data_seconds / wall : 0.0);
   summary.setBool("deterministic", options.deterministic);
+  summary.setBool("sequential", options.sequential);
   outputs->flush();
   outputs->writeSummary(summary);
   if (!options.quiet)

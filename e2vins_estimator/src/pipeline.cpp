@@ -38,13 +38,15 @@ Pipeline::Pipeline(const Config& config, RunOutputs* outputs, const PipelineOpti
                                                    std::map<int64_t, FeatureWeightState>* weights) {
     return updateFeatureWeights(round, weights);
   }));
+  motion_snapshots_ = events_ != nullptr;
+  back_end_ = std::make_unique<SerialWorker>(options_.overlap_back_end);
 }
 
 bool Pipeline::updateFeatureWeights(const WeightRound& round, std::map<int64_t, FeatureWeightState>* weights) {
   const WeightRoundOutcome outcome = applyWeightRound(round, config_, frame_has_events_, weights);
   if (outcome.guard_fired && !guard_logged_this_frame_) {
     guard_logged_this_frame_ = true;
-    log("weight guard: sum of weights below min_effective_features " +
+    back_end_log_.push_back("weight guard: sum of weights below min_effective_features " +
         std::to_string(config_.min_effective_features) + ", lambda_static raised to " +
         std::to_string(outcome.lambda_static_used) + " for this window");
   }
@@ -54,42 +56,10 @@ bool Pipeline::updateFeatureWeights(const WeightRound& round, std::map<int64_t, 
 Pipeline::~Pipeline() = default;
 
 std::vector<Eigen::Vector3d> Pipeline::landmarks() const {
+  back_end_->waitIdle();
   std::vector<Eigen::Vector3d> points;
   for (const auto& kv : estimator_->landmarks()) points.push_back(kv.second);
   return points;
-}
-
-bool Pipeline::motionHint(Eigen::Vector3d* body_velocity, double* median_depth,
-                          std::vector<FeatureDepth>* feature_depths) const {
-  feature_depths->clear();
-  if (!estimator_->initialized()) return false;
-  const TimedPose pose = estimator_->latestPose();
-  *body_velocity = pose.q.conjugate() * estimator_->latestVelocity();
-  const Eigen::Matrix4d body_T_cam = estimator_->bodyTCam();
-  const Eigen::Quaterniond q_wc = pose.q * Eigen::Quaterniond(Eigen::Matrix3d(body_T_cam.topLeftCorner<3, 3>()));
-  const Eigen::Vector3d p_wc = pose.p + pose.q * body_T_cam.topRightCorner<3, 1>();
-  const std::shared_ptr<const CameraModel> camera =
-      config_.event_camera ? config_.event_camera : (config_.cameras.empty() ? nullptr : config_.cameras[0].model);
-  const auto& weights = estimator_->featureWeights();
-  std::vector<double> depths;
-  for (const auto& kv : estimator_->landmarks()) {
-    const Eigen::Vector3d in_camera = q_wc.conjugate() * (kv.second - p_wc);
-    const double depth = in_camera.z();
-    if (!(depth > 0.1) || !std::isfinite(depth)) continue;
-    depths.push_back(depth);
-    // Landmarks the weights call dynamic would lend their (wrong) depth to
-    // the static world around them.
-    const auto w = weights.find(kv.first);
-    if (w != weights.end() && w->second.weight < 0.5) continue;
-    Eigen::Vector2d pixel;
-    if (camera && camera->project(in_camera, &pixel) && pixel.allFinite() && pixel.x() >= 0 &&
-        pixel.y() >= 0 && pixel.x() < camera->width() && pixel.y() < camera->height())
-      feature_depths->push_back({pixel.x(), pixel.y(), depth});
-  }
-  if (depths.size() < 5) return false;
-  std::nth_element(depths.begin(), depths.begin() + depths.size() / 2, depths.end());
-  *median_depth = depths[depths.size() / 2];
-  return true;
 }
 
 std::vector<FeatureWeightRecord> Pipeline::weightRecords(const FeatureFrame& frame) const {
@@ -118,6 +88,15 @@ std::vector<std::string> Pipeline::takeLog() {
 }
 
 void Pipeline::resetAll(const std::string& reason) {
+  // The frames already handed over finish first: nothing accepted is lost.
+  back_end_->waitIdle();
+  collectBackEnd();
+  imu_for_back_end_.clear();
+  frames_at_reset_ = frames_submitted_;
+  {
+    std::lock_guard<std::mutex> lock(back_end_mutex_);
+    snapshots_.clear();
+  }
   log("reset: " + reason);
   ++stats_.resets;
   stats_.reset_reasons.push_back(reason);
@@ -163,7 +142,7 @@ void Pipeline::addImu(const ImuSample& sample) {
   }
   ++stats_.imu_samples;
   last_imu_t_ = sample.t;
-  estimator_->addImu(sample);
+  imu_for_back_end_.push_back(sample);
   if (events_) events_->addImu(sample);
 }
 
@@ -220,10 +199,16 @@ std::vector<FrameReport> Pipeline::addImage(double t, const cv::Mat& gray) {
   return drain(false);
 }
 
-std::vector<FrameReport> Pipeline::finish() { return drain(true); }
+std::vector<FrameReport> Pipeline::finish() {
+  drain(true);
+  back_end_->waitIdle();
+  collectBackEnd();
+  std::vector<FrameReport> reports;
+  reports.swap(ready_);
+  return reports;
+}
 
 std::vector<FrameReport> Pipeline::drain(bool flush) {
-  std::vector<FrameReport> reports;
   while (!pending_.empty()) {
     const PendingImage& next = pending_.front();
     const double newest = pending_.back().t;
@@ -244,14 +229,26 @@ std::vector<FrameReport> Pipeline::drain(bool flush) {
       pending_.pop_front();
       continue;
     }
-    FrameReport report = processImage(next);
+    processImage(next);
     pending_.pop_front();
-    if (report.t > 0) reports.push_back(std::move(report));
   }
+  collectBackEnd();
+  std::vector<FrameReport> reports;
+  reports.swap(ready_);
   return reports;
 }
 
-FrameReport Pipeline::processImage(const PendingImage& image) {
+MotionSnapshot Pipeline::snapshotForFrontEnd() {
+  // Also bounds the frames in flight to two.
+  back_end_->waitUntilUnfinished(1);
+  if (!motion_snapshots_ || frames_submitted_ <= frames_at_reset_ + 1) return MotionSnapshot{};
+  std::lock_guard<std::mutex> lock(back_end_mutex_);
+  snapshots_.erase(snapshots_.begin(), snapshots_.lower_bound(frames_submitted_ - 1));
+  return snapshots_.at(frames_submitted_ - 1);
+}
+
+void Pipeline::processImage(const PendingImage& image) {
+  const MotionSnapshot snapshot = snapshotForFrontEnd();
   const auto start = std::chrono::steady_clock::now();
   FrameReport report;
   report.t = image.t;
@@ -261,12 +258,11 @@ FrameReport Pipeline::processImage(const PendingImage& image) {
   bool have_map = false;
   if (events_ && !events_given_up_) {
     const auto events_start = std::chrono::steady_clock::now();
-    events_->setGyroBias(estimator_->initialized() ? estimator_->latestGyroBias() : Eigen::Vector3d::Zero());
-    Eigen::Vector3d body_velocity;
-    double median_depth = 0.0;
-    std::vector<FeatureDepth> feature_depths;
-    if (motionHint(&body_velocity, &median_depth, &feature_depths))
-      events_->setMotionHint(body_velocity, median_depth, feature_depths);
+    events_->setGyroBias(snapshot.initialized ? snapshot.gyro_bias : Eigen::Vector3d::Zero());
+    const CameraModel* camera = config_.event_camera ? config_.event_camera.get() : config_.cameras[0].model.get();
+    MotionHint hint;
+    if (motionHintAt(snapshot, camera, image.t, &hint))
+      events_->setMotionHint(hint.body_velocity, hint.median_depth, hint.feature_depths);
     else events_->clearMotionHint();
     event_result = events_->process(image.t);
     have_map = event_result.enough_events;
@@ -284,19 +280,12 @@ FrameReport Pipeline::processImage(const PendingImage& image) {
   } catch (const std::exception& e) {
     ++stats_.dropped["image_rejected_by_tracker"];
     log(std::string("frame dropped by the tracker: ") + e.what());
-    return FrameReport{};
+    return;
   }
   report.timing.tracker_ms = millisecondsSince(tracker_start);
   if (events_) events_->annotateFeatures(event_result, &frame);
-  if (!tracker_->publishThisFrame()) return FrameReport{};
-
-  report = runEstimator(std::move(frame), std::move(report));
-  report.timing.total_ms = millisecondsSince(start);
-  if (outputs_) {
-    outputs_->writeTiming(report.timing);
-    if (have_map) outputs_->writeDynamicity(image.t, event_result.dynamicity);
-  }
-  return report;
+  if (!tracker_->publishThisFrame()) return;
+  submitToBackEnd(std::move(frame), std::move(report), millisecondsSince(start), have_map);
 }
 
 FrameReport Pipeline::processFeatures(FeatureFrame frame, const cv::Mat* dynamicity) {
@@ -319,46 +308,89 @@ FrameReport Pipeline::processFeatures(FeatureFrame frame, const cv::Mat* dynamic
   const bool have_map = dynamicity && !dynamicity->empty();
   feature_dynamicity_->update(have_map ? *dynamicity : cv::Mat(), &frame);
   if (have_map) report.dynamicity = *dynamicity;
-  report = runEstimator(std::move(frame), std::move(report));
-  report.timing.total_ms = millisecondsSince(start);
-  if (outputs_) outputs_->writeTiming(report.timing);
-  return report;
+  submitToBackEnd(std::move(frame), std::move(report), millisecondsSince(start), false);
+  back_end_->waitIdle();
+  collectBackEnd();
+  FrameReport newest = ready_.empty() ? FrameReport{} : std::move(ready_.back());
+  ready_.clear();
+  return newest;
 }
 
-FrameReport Pipeline::runEstimator(FeatureFrame frame, FrameReport report) {
+void Pipeline::submitToBackEnd(FeatureFrame frame, FrameReport report, double front_end_ms,
+                               bool write_dynamicity) {
+  std::vector<ImuSample> imu;
+  imu.swap(imu_for_back_end_);
+  const uint64_t number = ++frames_submitted_;
+  back_end_->submit([this, imu = std::move(imu), frame = std::move(frame), report = std::move(report), number,
+                     front_end_ms, write_dynamicity]() mutable {
+    for (const ImuSample& sample : imu) estimator_->addImu(sample);
+    BackEndOutcome outcome = runBackEnd(frame, std::move(report), front_end_ms, write_dynamicity);
+    MotionSnapshot snapshot;
+    if (motion_snapshots_) snapshot = takeMotionSnapshot(*estimator_);
+    std::lock_guard<std::mutex> lock(back_end_mutex_);
+    finished_.push_back(std::move(outcome));
+    if (motion_snapshots_) snapshots_[number] = std::move(snapshot);
+  });
+}
+
+Pipeline::BackEndOutcome Pipeline::runBackEnd(const FeatureFrame& frame, FrameReport report, double front_end_ms,
+                                              bool write_dynamicity) {
+  const auto start = std::chrono::steady_clock::now();
+  BackEndOutcome outcome;
   frame_has_events_ = !report.dynamicity.empty();
   guard_logged_this_frame_ = false;
   const EstimatorResult result = estimator_->processFrame(frame);
-  ++stats_.frames_processed;
   report.features = frame.features.size();
   report.initialized = result.initialized;
   report.timing.solve_ms = result.solve_ms;
   report.alternating_rounds = result.alternating_rounds;
+  report.reset_reason = result.reset_reason;
   for (const auto& kv : estimator_->featureWeights()) report.weight_sum += kv.second.weight;
-  if (!result.reset_reason.empty()) {
-    report.reset_reason = result.reset_reason;
-    ++stats_.resets;
-    stats_.reset_reasons.push_back(result.reset_reason);
-    log("estimator reset: " + result.reset_reason);
-  }
-  if (result.initialized && !stats_.initialized) {
-    stats_.initialized = true;
-    stats_.init_t = frame.t;
-  }
   if (result.pose_valid) {
-    stats_.solve_ms.push_back(result.solve_ms);
     if (result.pose.p.allFinite() && result.pose.q.coeffs().allFinite()) {
       report.pose_valid = true;
       report.pose = result.pose;
       report.velocity = result.velocity;
       if (outputs_) outputs_->writePose(result.pose);
     } else {
-      ++stats_.dropped["pose_not_finite"];
+      outcome.pose_not_finite = true;
     }
     report.weights = weightRecords(frame);
     if (outputs_) outputs_->writeWeights(frame.t, report.weights);
   }
-  return report;
+  report.timing.total_ms = front_end_ms + millisecondsSince(start);
+  if (outputs_) {
+    outputs_->writeTiming(report.timing);
+    if (write_dynamicity) outputs_->writeDynamicity(report.t, report.dynamicity);
+  }
+  outcome.report = std::move(report);
+  outcome.log.swap(back_end_log_);
+  return outcome;
+}
+
+void Pipeline::collectBackEnd() {
+  std::deque<BackEndOutcome> finished;
+  {
+    std::lock_guard<std::mutex> lock(back_end_mutex_);
+    finished.swap(finished_);
+  }
+  for (BackEndOutcome& outcome : finished) {
+    FrameReport& report = outcome.report;
+    ++stats_.frames_processed;
+    for (std::string& line : outcome.log) log(line);
+    if (!report.reset_reason.empty()) {
+      ++stats_.resets;
+      stats_.reset_reasons.push_back(report.reset_reason);
+      log("estimator reset: " + report.reset_reason);
+    }
+    if (report.initialized && !stats_.initialized) {
+      stats_.initialized = true;
+      stats_.init_t = report.t;
+    }
+    if (report.pose_valid || outcome.pose_not_finite) stats_.solve_ms.push_back(report.timing.solve_ms);
+    if (outcome.pose_not_finite) ++stats_.dropped["pose_not_finite"];
+    ready_.push_back(std::move(report));
+  }
 }
 
 }  // namespace e2vins

@@ -1,7 +1,9 @@
 #!/bin/bash
 # Simulates a short ecmd-layout sequence (level none), runs the offline runner
-# in mode off, checks initialization, determinism and an ATE bound read from
-# tools/evaluate (SE(3)-aligned, % of path length).
+# in mode off, checks initialization, determinism (the estimator beside the
+# front ends gives what --sequential gives, bit for bit, also in mode events
+# on a dynamic sequence) and an ATE bound read from tools/evaluate
+# (SE(3)-aligned, % of path length).
 set -euo pipefail
 REPO=$1
 DEVEL=$2
@@ -12,13 +14,26 @@ OFFLINE="$DEVEL/lib/e2vins/e2vins_offline"
 MAX_ATE_PERCENT=${MAX_ATE_PERCENT:-2.0}
 
 "$REPO/tools/e2vins_sim" --layout ecmd --level none --seed 3 --duration 20 --no-events --out "$WORK/seq" >/dev/null 2>&1
-for run in a b; do
-  "$OFFLINE" --config "$WORK/seq/config/e2vins.yaml" --bag "$WORK/seq/sequence.bag" --out "$WORK/run_$run" \
-    --mode off --deterministic --quiet
-done
+"$OFFLINE" --config "$WORK/seq/config/e2vins.yaml" --bag "$WORK/seq/sequence.bag" --out "$WORK/run_a" \
+  --mode off --deterministic --quiet
+"$OFFLINE" --config "$WORK/seq/config/e2vins.yaml" --bag "$WORK/seq/sequence.bag" --out "$WORK/run_b" \
+  --mode off --deterministic --sequential --quiet
 if ! cmp -s "$WORK/run_a/trajectory_tum.txt" "$WORK/run_b/trajectory_tum.txt"; then
-  echo "FAIL: --deterministic runs differ"; exit 1
+  echo "FAIL: --deterministic runs differ (overlapped vs --sequential)"; exit 1
 fi
+"$REPO/tools/e2vins_sim" --layout ecmd --level high --seed 2 --duration 10 --out "$WORK/dyn" >/dev/null 2>&1
+for run in overlapped sequential; do
+  extra=""
+  [ "$run" = sequential ] && extra="--sequential"
+  "$OFFLINE" --config "$WORK/dyn/config/e2vins.yaml" --bag "$WORK/dyn/sequence.bag" --out "$WORK/dyn_$run" \
+    --mode events --deterministic --quiet $extra
+done
+for f in trajectory_tum.txt weights.csv; do
+  [ -s "$WORK/dyn_overlapped/$f" ] || { echo "FAIL: mode events wrote no $f"; exit 1; }
+  cmp -s "$WORK/dyn_overlapped/$f" "$WORK/dyn_sequential/$f" ||
+    { echo "FAIL: mode events $f differs between overlapped and --sequential"; exit 1; }
+done
+echo "offline e2e: overlapped and --sequential runs identical (mode off; mode events on level high)"
 grep -q '"initialized": true' "$WORK/run_a/summary.json" || { echo "FAIL: not initialized"; cat "$WORK/run_a/summary.json"; exit 1; }
 init=$(sed -nE 's/.*"time_to_initialize_s": ([0-9.e+-]+).*/\1/p' "$WORK/run_a/summary.json")
 "$REPO/tools/evaluate" --out "$WORK/eval" --gt "$WORK/seq/groundtruth.txt" --no-plots "$WORK/run_a" >/dev/null

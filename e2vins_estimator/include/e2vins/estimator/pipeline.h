@@ -4,9 +4,11 @@
 // and dynamicity maps arriving from the other nodes). ROS-free.
 #pragma once
 
+#include <cstdint>
 #include <deque>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -15,7 +17,9 @@
 #include "e2vins/common/config.h"
 #include "e2vins/common/input_checks.h"
 #include "e2vins/common/types.h"
+#include "e2vins/estimator/motion_snapshot.h"
 #include "e2vins/estimator/pipeline_outputs.h"
+#include "e2vins/estimator/serial_worker.h"
 
 namespace e2vins {
 
@@ -30,6 +34,12 @@ class FeatureDynamicityTracker;
 
 struct PipelineOptions {
   bool deterministic = false;
+  // The estimator solves a frame on its own thread while the front ends
+  // work on the next images. Results are the same either way (the event
+  // front end always uses the estimator state of one frame before), but
+  // reports and the estimator's statistics arrive up to two frames later
+  // (all of them by finish()).
+  bool overlap_back_end = false;
   // false: back half only (the estimator node gets features and dynamicity
   // maps from the tracker and event front-end nodes).
   bool run_front_ends = true;
@@ -94,6 +104,8 @@ class Pipeline {
   // optional dynamicity map (CV_32F, D in [0,1]) of the same time.
   FrameReport processFeatures(FeatureFrame frame, const cv::Mat* dynamicity);
 
+  // With overlap_back_end, the estimator's part (frames, resets, solve
+  // times) covers the frames whose reports were returned.
   const PipelineStats& stats() const { return stats_; }
   // Triangulated landmarks of the window, world frame (for the point cloud).
   std::vector<Eigen::Vector3d> landmarks() const;
@@ -108,18 +120,29 @@ class Pipeline {
     double t;
     cv::Mat gray;
   };
+  // A frame's results from the estimator, for the caller's thread to count.
+  struct BackEndOutcome {
+    FrameReport report;
+    bool pose_not_finite = false;
+    std::vector<std::string> log;
+  };
   std::vector<FrameReport> drain(bool flush);
-  FrameReport processImage(const PendingImage& image);
-  FrameReport runEstimator(FeatureFrame frame, FrameReport report);
+  void processImage(const PendingImage& image);
+  // Hands a frame (with the IMU since the last one) to the estimator.
+  void submitToBackEnd(FeatureFrame frame, FrameReport report, double front_end_ms, bool write_dynamicity);
+  // Runs on the back end's thread.
+  BackEndOutcome runBackEnd(const FeatureFrame& frame, FrameReport report, double front_end_ms,
+                            bool write_dynamicity);
+  // Counts finished frames into stats_ and the log; their reports go to ready_.
+  void collectBackEnd();
+  // The estimator state the front ends of the next image may use: that of
+  // the frame before the newest one handed over (waits for it).
+  MotionSnapshot snapshotForFrontEnd();
   void resetAll(const std::string& reason);
   void countEventBufferDrops(const EventStats& before, const EventStats& after);
   void log(const std::string& line) { log_.push_back(line); }
   // Step (b) of the alternating optimization; true: solve the states again.
   bool updateFeatureWeights(const WeightRound& round, std::map<int64_t, FeatureWeightState>* weights);
-  // Body-frame velocity, median landmark depth and the landmarks' pixels and
-  // depths in the event camera, for translation compensation.
-  bool motionHint(Eigen::Vector3d* body_velocity, double* median_depth,
-                  std::vector<FeatureDepth>* feature_depths) const;
   std::vector<FeatureWeightRecord> weightRecords(const FeatureFrame& frame) const;
 
   Config config_;
@@ -135,10 +158,23 @@ class Pipeline {
   double last_imu_t_ = -1.0, last_event_t_ = -1.0;
   bool events_given_up_ = false;
   uint64_t saturated_seen_ = 0;  // admission's saturated count already in stats_
-  bool frame_has_events_ = false;
-  bool guard_logged_this_frame_ = false;
   PipelineStats stats_;
   std::vector<std::string> log_;
+  std::vector<FrameReport> ready_;  // reports not yet returned
+
+  // Back end: everything below is touched by its thread only, except where
+  // guarded by back_end_mutex_.
+  std::vector<ImuSample> imu_for_back_end_;  // caller's side, handed over with the next frame
+  uint64_t frames_submitted_ = 0, frames_at_reset_ = 0;
+  bool motion_snapshots_ = false;  // the event front end uses them
+  bool frame_has_events_ = false;
+  bool guard_logged_this_frame_ = false;
+  std::vector<std::string> back_end_log_;
+  std::mutex back_end_mutex_;
+  std::deque<BackEndOutcome> finished_;             // guarded
+  std::map<uint64_t, MotionSnapshot> snapshots_;     // guarded; by frame number
+  // Last: its thread uses the members above, so it is joined first.
+  std::unique_ptr<SerialWorker> back_end_;
 };
 
 }  // namespace e2vins
