@@ -315,6 +315,8 @@ int run(const Options& options) {
               auc.auc(), options.seq.c_str(), scored, frames, static_cast<unsigned long long>(auc.positives()),
               static_cast<unsigned long long>(auc.negatives()),
               missing_masks ? (", " + std::to_string(missing_masks) + " without mask").c_str() : "");
+  std::printf("D > 0.5: %.1f %% of moving px, %.1f %% of static px\n", 100.0 * auc.fractionAbove(0.5, true),
+              100.0 * auc.fractionAbove(0.5, false));
   std::printf("front end: %.2f ms CPU per frame, %.1f Mev/s including the maps\n",
               frames ? 1e3 * process_cpu / frames : 0.0, process_cpu > 0 ? events_processed / process_cpu / 1e6 : 0.0);
   return scored > 0 ? 0 : 1;

@@ -24,6 +24,15 @@ void MaskAuc::add(const cv::Mat& dynamicity, const cv::Mat& mask) {
 uint64_t MaskAuc::positives() const { return std::accumulate(positive_.begin(), positive_.end(), uint64_t{0}); }
 uint64_t MaskAuc::negatives() const { return std::accumulate(negative_.begin(), negative_.end(), uint64_t{0}); }
 
+double MaskAuc::fractionAbove(double level, bool moving) const {
+  const std::vector<uint64_t>& histogram = moving ? positive_ : negative_;
+  const uint64_t total = std::accumulate(histogram.begin(), histogram.end(), uint64_t{0});
+  if (total == 0) return std::numeric_limits<double>::quiet_NaN();
+  const long first = std::lround(std::min(1.0, std::max(0.0, level)) * 65535.0) + 1;
+  const uint64_t above = std::accumulate(histogram.begin() + std::min<long>(first, 65536), histogram.end(), uint64_t{0});
+  return static_cast<double>(above) / static_cast<double>(total);
+}
+
 double MaskAuc::auc() const {
   const double p = static_cast<double>(positives()), n = static_cast<double>(negatives());
   if (p == 0 || n == 0) return std::numeric_limits<double>::quiet_NaN();

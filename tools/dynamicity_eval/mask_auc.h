@@ -20,6 +20,9 @@ class MaskAuc {
   double auc() const;  // NaN when a class is empty
   uint64_t positives() const;
   uint64_t negatives() const;
+  // Share of the moving (or static) pixels whose D exceeds `level` (NaN when
+  // that class is empty): the calibration, which the AUC does not see.
+  double fractionAbove(double level, bool moving) const;
 
  private:
   std::vector<uint64_t> positive_, negative_;
