@@ -28,7 +28,9 @@ s = json.load(open(sys.argv[1]))
 print("%.2f %.2f" % (s["median_solve_ms"], s["real_time_factor"]))
 PY
 )
-  echo "offline viode 752x480 mode $mode${extra:+ $extra}: real-time factor ${rtf[$run]}x (target >= 3), median solve ${solve[$run]} ms"
+  target=""
+  [ "$run" = off ] && target=" (target >= 3)"
+  echo "offline viode 752x480 mode $mode${extra:+ $extra}: real-time factor ${rtf[$run]}x$target, median solve ${solve[$run]} ms"
 done
 awk -v a="${rtf[off]}" -v b="${rtf[off_sequential]}" \
   'BEGIN { printf "offline mode off, estimator beside the front ends vs --sequential: %.2fx faster\n", (b > 0 ? a / b : 0) }'
