@@ -94,10 +94,12 @@ class Pipeline {
 
   void addImu(const ImuSample& sample);
   // gray: CV_8UC1 of the configured size. Frames wait until IMU (and events)
-  // cover them; the reports of frames processed by this call are returned.
+  // cover them; returns the reports of the frames the estimator finished
+  // since the last call (in frame order).
   std::vector<FrameReport> addImage(double t, const cv::Mat& gray);
   void addEvents(const std::vector<Event>& events);
-  // Processes what is still waiting (end of the bag).
+  // Processes what is still waiting (end of the bag) and returns every
+  // report not returned yet.
   std::vector<FrameReport> finish();
 
   // Back half only (estimator node): a frame of tracked features plus an
