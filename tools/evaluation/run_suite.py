@@ -43,7 +43,7 @@ command, or runs it with --evaluate (results in OUT/eval)."""
 EPILOG = """\
 example:
   tools/run_suite --sequences data/ecmd_none_s1 data/ecmd_high_s1 \\
-      --modes off,residual,events --out results --jobs 2 --evaluate
+      --modes off,residual,events --out results --evaluate
 
 exit status: 0 if every run exited 0 (and evaluate succeeded with
 --evaluate), 1 if some run or the evaluation failed, 2 on bad arguments
@@ -62,7 +62,9 @@ def build_parser():
                    help=f"offline runner binary (default {os.path.relpath(DEFAULT_OFFLINE, REPO)} "
                         "in the repository)")
     p.add_argument("--jobs", type=int, default=1, metavar="N",
-                   help="runs in parallel (default 1)")
+                   help="runs in parallel (default 1). Each run keeps up to two cores busy (the "
+                        "estimator has its own thread) and solves are cut at max_solver_time of wall "
+                        "time, so more jobs than half the cores change the results")
     p.add_argument("--timeout", type=float, default=None, metavar="SEC",
                    help="kill a run after SEC seconds (default: no limit)")
     p.add_argument("--dump-dynamicity", action="store_true",
