@@ -14,6 +14,7 @@
 #include "e2vins/common/camera_model.h"
 #include "e2vins/estimator/motion_snapshot.h"
 #include "e2vins/estimator/serial_worker.h"
+#include "test_cameras.h"
 
 namespace e2vins {
 namespace {
@@ -111,13 +112,13 @@ MotionSnapshot forwardMotionSnapshot(double plane_depth, double speed) {
 }
 
 std::shared_ptr<CameraModel> pinhole() {
-  PinholeCamera::Params params;
-  params.width = 640;
-  params.height = 480;
-  params.fx = params.fy = 400.0;
-  params.cx = 320.0;
-  params.cy = 240.0;
-  return std::make_shared<PinholeCamera>(params);
+  test::PinholeIntrinsics in;
+  in.width = 640;
+  in.height = 480;
+  in.fx = in.fy = 400.0;
+  in.cx = 320.0;
+  in.cy = 240.0;
+  return test::makePinhole(in);
 }
 
 TEST(MotionHint, MovesTheSnapshotPoseOnToTheFrameTime) {
