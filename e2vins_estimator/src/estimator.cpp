@@ -282,6 +282,7 @@ EstimatorResult Estimator::processFrame(const FeatureFrame& frame) {
     res.init_message = "frame time " + std::to_string(frame.t) + " is not after the previous frame; skipped";
     return res;
   }
+  dynamicity_may_veto_ = frame.dynamicity_may_veto;
   const int slot = frame_count_ + 1;
   Slot& s = slots_[slot];
   s = Slot();
@@ -369,8 +370,9 @@ bool Estimator::tryInitialize(std::string* message) {
     frames[k].preintegration = slots_[k].pre;
   }
   // The window must not initialize on moving objects (DESIGN.md §3): with
-  // events, features whose dynamicity is above the mask threshold sit out.
-  const bool use_events = config_.dynamicity_mode == DynamicityMode::kEvents;
+  // events, features whose dynamicity is above the mask threshold sit out,
+  // if that dynamicity came from fully compensated maps.
+  const bool use_events = config_.dynamicity_mode == DynamicityMode::kEvents && dynamicity_may_veto_;
   for (const auto& kv : features_.tracks()) {
     const FeatureTrack& f = kv.second;
     if (use_events && f.obs.back().dynamicity > config_.dyn_mask_thresh) continue;

@@ -275,8 +275,11 @@ void Pipeline::processImage(const PendingImage& image) {
 
   const auto tracker_start = std::chrono::steady_clock::now();
   FeatureFrame frame;
+  // Maps without translation compensation (before the estimator's first
+  // velocity) would keep new corners off the near static field.
+  const bool map_may_veto = have_map && event_result.fully_compensated;
   try {
-    frame = tracker_->track(image.t, image.gray, have_map ? &event_result.dynamicity : nullptr);
+    frame = tracker_->track(image.t, image.gray, map_may_veto ? &event_result.dynamicity : nullptr);
   } catch (const std::exception& e) {
     ++stats_.dropped["image_rejected_by_tracker"];
     log(std::string("frame dropped by the tracker: ") + e.what());
@@ -284,6 +287,7 @@ void Pipeline::processImage(const PendingImage& image) {
   }
   report.timing.tracker_ms = millisecondsSince(tracker_start);
   if (events_) events_->annotateFeatures(event_result, &frame);
+  frame.dynamicity_may_veto = map_may_veto;
   if (!tracker_->publishThisFrame()) return;
   submitToBackEnd(std::move(frame), std::move(report), millisecondsSince(start), have_map);
 }

@@ -125,22 +125,39 @@ double computeEvidenceDensity(const cv::Mat& count, const cv::Mat& time_sum,
   return reference;
 }
 
-double densityFloor(const cv::Mat& density, double quantile) {
-  // Every 4th pixel of every 4th row: the floor is a smooth property.
+std::vector<double> densityQuantiles(const cv::Mat& density, const std::vector<double>& quantiles) {
+  // Every 4th pixel of every 4th row: these are smooth, frame-wide properties.
   std::vector<float> sample;
   sample.reserve(static_cast<size_t>((density.rows / 4 + 1) * (density.cols / 4 + 1)));
   for (int y = 0; y < density.rows; y += 4) {
     const float* b = density.ptr<float>(y);
     for (int x = 0; x < density.cols; x += 4) sample.push_back(b[x]);
   }
-  if (sample.empty()) return 0.0;
-  const size_t k = std::min(sample.size() - 1, static_cast<size_t>(std::clamp(quantile, 0.0, 1.0) * sample.size()));
-  std::nth_element(sample.begin(), sample.begin() + k, sample.end());
-  return sample[k];
+  std::vector<double> values(quantiles.size(), 0.0);
+  if (sample.empty()) return values;
+  for (size_t i = 0; i < quantiles.size(); ++i) {
+    const size_t k =
+        std::min(sample.size() - 1, static_cast<size_t>(std::clamp(quantiles[i], 0.0, 1.0) * sample.size()));
+    std::nth_element(sample.begin(), sample.begin() + k, sample.end());
+    values[i] = sample[k];
+  }
+  return values;
+}
+
+double densityFloor(const cv::Mat& density, double quantile) { return densityQuantiles(density, {quantile})[0]; }
+
+double moverGate(double floor, double top, const DynamicityParams& params) {
+  if (!(params.mover_gate_ratio > 0.0)) return 1.0;
+  if (!(top > 0.0)) return 0.0;
+  if (!(floor > 0.0)) return 1.0;  // evidence on less than the floor's share of the image: all of it stands out
+  const double r = std::pow(top / floor / params.mover_gate_ratio, std::max(0.1, params.mover_gate_steepness));
+  return std::isfinite(r) ? r / (1.0 + r) : 1.0;
 }
 
 void densityToDynamicity(const cv::Mat& density, const DynamicityParams& params, cv::Mat* dynamicity) {
-  const double floor = densityFloor(density, params.floor_quantile);
+  const std::vector<double> levels = densityQuantiles(density, {params.floor_quantile, params.mover_gate_quantile});
+  const double floor = levels[0];
+  const float gate = static_cast<float>(moverGate(floor, levels[1], params));
   const float half = static_cast<float>(std::max({params.min_density_half, params.floor_ratio * floor, 1e-12}));
   const float steepness = static_cast<float>(std::max(0.1, params.density_steepness));
   dynamicity->create(density.size(), CV_32F);
@@ -150,7 +167,7 @@ void densityToDynamicity(const cv::Mat& density, const DynamicityParams& params,
     for (int x = 0; x < density.cols; ++x) {
       // A logistic in log B: (B / half)^k / (1 + (B / half)^k).
       const float ratio = b[x] > 0.0f ? std::pow(b[x] / half, steepness) : 0.0f;
-      d[x] = std::isfinite(ratio) ? ratio / (1.0f + ratio) : 1.0f;
+      d[x] = gate * (std::isfinite(ratio) ? ratio / (1.0f + ratio) : 1.0f);
     }
   }
 }

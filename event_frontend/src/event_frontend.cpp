@@ -118,6 +118,8 @@ EventFrontendResult EventFrontend::process(double frame_time) {
                             result.translation_compensated ? &body_velocity_ : nullptr, t_begin,
                             frame_time);
   }
+  result.fully_compensated =
+      result.rotation_compensated && (result.translation_compensated || !params_.compensate_translation);
   cv::Mat time_sum;
   const cv::Mat no_depth;
   const bool translate = result.translation_compensated;

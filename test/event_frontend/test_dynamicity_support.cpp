@@ -80,6 +80,57 @@ TEST(DynamicitySupport, CalibrationIsMonotoneFromZeroToOne) {
   EXPECT_LE(D.at<float>(0, 4), 1.0f);
 }
 
+// Static texture only: a floor with a textured quarter eight floors up.
+cv::Mat texturedDensity() {
+  cv::Mat density(120, 160, CV_32F, cv::Scalar(1e-3f));
+  density(cv::Rect(0, 0, 80, 60)).setTo(8e-3f);
+  return density;
+}
+
+double shareAbove(const cv::Mat& D, float level) {
+  return cv::countNonZero(D > level) / static_cast<double>(D.total());
+}
+
+TEST(DynamicitySupport, FrameWithoutAMoverIsGatedOff) {
+  DynamicityParams ungated;
+  ungated.mover_gate_ratio = 0.0;
+  cv::Mat D_ungated, D;
+  densityToDynamicity(texturedDensity(), ungated, &D_ungated);
+  densityToDynamicity(texturedDensity(), DynamicityParams(), &D);
+  // Floor-relative calibration alone marks the textured quarter ...
+  EXPECT_GT(shareAbove(D_ungated, 0.5f), 0.2);
+  // ... the gate sees no mover (the top stays 8 floors up) and clears it.
+  double max_d;
+  cv::minMaxLoc(D, nullptr, &max_d);
+  EXPECT_LT(max_d, 0.05);
+}
+
+TEST(DynamicitySupport, FrameWithAMoverKeepsItsMap) {
+  cv::Mat density = texturedDensity();
+  density(cv::Rect(110, 70, 24, 24)).setTo(0.1f);  // a mover 100 floors up on 3 % of the image
+  DynamicityParams ungated;
+  ungated.mover_gate_ratio = 0.0;
+  cv::Mat D_ungated, D;
+  densityToDynamicity(density, ungated, &D_ungated);
+  densityToDynamicity(density, DynamicityParams(), &D);
+  EXPECT_GT(D.at<float>(80, 120), 0.99f);
+  EXPECT_NEAR(moverGate(1e-3, 0.1, DynamicityParams()), 1.0, 1e-6);
+  EXPECT_LT(cv::norm(D, D_ungated, cv::NORM_INF), 1e-5);
+}
+
+TEST(DynamicitySupport, GateIsHalfAtItsRatioAndMonotone) {
+  const DynamicityParams params;
+  EXPECT_NEAR(moverGate(1.0, params.mover_gate_ratio, params), 0.5, 1e-12);
+  double previous = 0.0;
+  for (double top = 1.0; top < 100.0; top *= 1.5) {
+    const double g = moverGate(1.0, top, params);
+    EXPECT_GE(g, previous);
+    previous = g;
+  }
+  EXPECT_EQ(moverGate(1.0, 0.0, params), 0.0);  // no evidence anywhere
+  EXPECT_EQ(moverGate(0.0, 1.0, params), 1.0);  // evidence on less than the floor's share of the image
+}
+
 // Events of one window ending at t_end: background events at random pixels
 // and times, plus (optionally) a block whose pixels fire late in the window.
 std::vector<Event> windowEvents(double t_end, bool with_block, unsigned seed) {
@@ -113,6 +164,10 @@ std::vector<Event> windowEvents(double t_end, bool with_block, unsigned seed) {
 float dynamicityAfterTheBlockLeft(double smoothing, double second_frame_time) {
   EventFrontendParams params;
   params.temporal_smoothing = smoothing;
+  // The block carries more events than the sparse background, so the frame
+  // statistics of the gate are not those of a street scene; the gate has
+  // tests of its own.
+  params.dynamicity.mover_gate_ratio = 0.0;
   EventFrontend frontend(idealCamera(), Eigen::Matrix4d::Identity(), 0.03, 0.7, params);
   frontend.addEvents(windowEvents(1.0, true, 1));
   const EventFrontendResult first = frontend.process(1.0);

@@ -36,6 +36,11 @@ struct FeatureObservation {
 struct FeatureFrame {
   double t = 0.0;
   std::vector<FeatureObservation> features;
+  // False when the dynamicity came from maps made without the full motion
+  // compensation (before the estimator has a velocity, the near static
+  // field of a forward-moving camera smears like a mover): the estimator
+  // then does not let it veto features at initialization.
+  bool dynamicity_may_veto = true;
 };
 
 // A pose of the body (IMU) frame in the world frame.

@@ -166,6 +166,7 @@ class Estimator {
   Eigen::Vector3d gravity_;
   Eigen::Vector3d init_gyro_bias_ = Eigen::Vector3d::Zero();  // centre of the bias prior
   bool initialized_ = false;
+  bool dynamicity_may_veto_ = true;  // of the newest frame
   int solves_since_init_ = 0;
   bool last_keyframe_ = true;
   FeatureManager features_;

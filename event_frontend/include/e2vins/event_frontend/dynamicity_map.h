@@ -29,7 +29,18 @@
 //    follow scenes of other event densities.) The event front end averages
 //    B over consecutive frames before this step (moving objects persist,
 //    event noise does not).
+// 4. Frame gate. Step 3 alone always finds something: in a frame without
+//    any mover the most textured static part still stands a few floors up
+//    (in our level-none sequences 22 % of the static pixels got D > 0.5).
+//    But there the upper tail of B stays low (99 % quantile within ~15
+//    floors in nine frames out of ten), while a mover's core stands tens to
+//    hundreds of floors above. So D is multiplied by
+//      g = r^k_g / (1 + r^k_g),  r = (Q_top / F) / mover_gate_ratio,
+//    Q_top the mover_gate_quantile of B: about 1 with a mover in view,
+//    about 0 without one (mover_gate_ratio = 0 turns the gate off).
 #pragma once
+
+#include <vector>
 
 #include <opencv2/core.hpp>
 
@@ -51,7 +62,18 @@ struct DynamicityParams {
   double floor_ratio = 3.5;          // D = 1/2 at this multiple of the floor
   double min_density_half = 1e-4;    // for nearly eventless frames
   double density_steepness = 4.0;    // k: D = 0.06 at half/2, 0.94 at 2 half
+  // The frame gate (step 4).
+  double mover_gate_quantile = 0.99;
+  double mover_gate_ratio = 15.0;     // g = 1/2 where that quantile is this many floors
+  double mover_gate_steepness = 8.0;  // k_g
 };
+
+// Quantiles of B over the image from one subsample of the pixels, in the
+// order asked.
+std::vector<double> densityQuantiles(const cv::Mat& density, const std::vector<double>& quantiles);
+
+// g of step 4 from the frame's floor F and upper quantile Q_top.
+double moverGate(double floor, double top, const DynamicityParams& params);
 
 // count, time_sum: CV_32F from MotionCompensator::accumulate. time_variance:
 // variance of the normalized event times of the window (1/12 for a uniform
@@ -65,7 +87,7 @@ double computeEvidenceDensity(const cv::Mat& count, const cv::Mat& time_sum,
 // The floor F: the given quantile of B, from a subsample of the pixels.
 double densityFloor(const cv::Mat& density, double quantile);
 
-// D = (B/half)^k / (1 + (B/half)^k) with half from the floor, CV_32F in [0, 1].
+// D = g (B/half)^k / (1 + (B/half)^k) with half from the floor, CV_32F in [0, 1].
 void densityToDynamicity(const cv::Mat& density, const DynamicityParams& params, cv::Mat* dynamicity);
 
 // Both steps for one frame without temporal averaging.

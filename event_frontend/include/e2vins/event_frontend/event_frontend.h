@@ -54,6 +54,9 @@ struct EventFrontendResult {
   bool enough_events = false;
   bool rotation_compensated = false;     // IMU covered the window
   bool translation_compensated = false;  // a motion hint was used
+  // Rotation and, unless compensate_translation is off, translation: only
+  // such a map may veto features (tracker seeding, initialization).
+  bool fully_compensated = false;
   EventStats stats;            // buffer counters so far
 };
 
