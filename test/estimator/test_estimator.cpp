@@ -194,6 +194,32 @@ TEST(Estimator, BadInputIsRejectedWithoutCrashing) {
   EXPECT_NE(r.init_message.find("not after the previous frame"), std::string::npos);
 }
 
+// Every feature flagged as moving: initialization drops them all, unless
+// the frames say that their dynamicity may not veto (maps made before the
+// estimator had a velocity).
+double initTimeWithAllFeaturesFlagged(bool may_veto) {
+  SyntheticSequence seq;
+  seq.config().dynamicity_mode = DynamicityMode::kEvents;
+  Estimator est(seq.config(), deterministic());
+  for (int k = 0; k * seq.imuDt() <= 4.0; ++k) {
+    est.addImu(seq.imu(k));
+    if (!seq.isFrame(k)) continue;
+    const double t = k * seq.imuDt();
+    FeatureFrame frame = seq.frame(t);
+    for (FeatureObservation& o : frame.features) o.dynamicity = 1.0;
+    frame.dynamicity_may_veto = may_veto;
+    if (est.processFrame(frame).pose_valid) return t;
+  }
+  return -1.0;
+}
+
+TEST(Estimator, InitializationDropsFlaggedFeaturesOnlyWhenTheirDynamicityMayVeto) {
+  EXPECT_LT(initTimeWithAllFeaturesFlagged(true), 0.0);
+  const double t = initTimeWithAllFeaturesFlagged(false);
+  EXPECT_GE(t, 0.0);
+  EXPECT_LT(t, 3.0);
+}
+
 TEST(Estimator, WeightUpdateHookRunsAlternatingRounds) {
   SyntheticSequence seq;
   seq.config().dynamicity_mode = DynamicityMode::kResidual;

@@ -21,7 +21,8 @@ InitializerReplay replayInitializer(const std::vector<FeatureFrame>& frames, con
   std::map<int64_t, double> newest_dynamicity;
   for (const FeatureFrame& f : frames)
     for (const FeatureObservation& o : f.features) newest_dynamicity[o.id] = o.dynamicity;
-  const bool use_events = config.dynamicity_mode == DynamicityMode::kEvents;
+  const bool use_events = config.dynamicity_mode == DynamicityMode::kEvents && !frames.empty() &&
+                          frames.back().dynamicity_may_veto;
   std::vector<InitFrame> init(frames.size());
   for (size_t k = 0; k < frames.size(); ++k) {
     init[k].t = frames[k].t + config.td;

@@ -131,6 +131,26 @@ TEST(MotionCompensation, StaticSceneUnderRotationBecomesSharp) {
   EXPECT_GT(sharp, sharp_biased);
 }
 
+TEST(MotionCompensation, OnlyFullyCompensatedMapsMayVeto) {
+  auto result = [](bool imu, bool hint, bool compensate_translation) {
+    EventFrontendParams params;
+    params.compensate_translation = compensate_translation;
+    EventFrontend fe(test::davisCamera(), Eigen::Matrix4d::Identity(), 0.03, 0.7, params);
+    if (imu)
+      for (double t = 0.9; t < 1.05; t += 0.005) {
+        ImuSample s;
+        s.t = t;
+        fe.addImu(s);
+      }
+    if (hint) fe.setMotionHint(Eigen::Vector3d(0, 0, 5), 10.0);
+    return fe.process(1.0);
+  };
+  EXPECT_TRUE(result(true, true, true).fully_compensated);
+  EXPECT_FALSE(result(true, false, true).fully_compensated);   // before the estimator's first velocity
+  EXPECT_TRUE(result(true, false, false).fully_compensated);   // rotation only, by configuration
+  EXPECT_FALSE(result(false, true, true).fully_compensated);   // no gyro over the window
+}
+
 TEST(MotionCompensation, TranslationHintSharpensANearPlaneSeenWhileDriving) {
   // Camera looking forward (z) driving at 10 m/s towards a fronto-parallel
   // plane 3 m away: pure translation, rotation compensation cannot help.
@@ -172,6 +192,7 @@ TEST(MotionCompensation, TranslationHintSharpensANearPlaneSeenWhileDriving) {
     fe.addEvents(events);
     const EventFrontendResult r = fe.process(t_end);
     EXPECT_EQ(r.translation_compensated, hint);
+    EXPECT_EQ(r.fully_compensated, hint);
     cv::Mat inside;
     r.count.copyTo(inside, near);
     return cv::sum(inside)[0] / cv::sum(r.count)[0];
