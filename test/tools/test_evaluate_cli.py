@@ -103,6 +103,19 @@ class EvaluateCliTest(unittest.TestCase):
         self.assertIn("ROC AUC", md)
         self.assertIn("not initialized", md)
 
+    def test_ratio_to_mode_off(self):
+        with open(os.path.join(self.out, "table.md")) as f:
+            md = f.read()
+        block = md[md.index("ATE RMSE / mode off"):]
+        block = block[:block.index("\n\n**") if "\n\n**" in block else len(block)]
+        rows = {ln.split("|")[1].strip(): [c.strip() for c in ln.strip("|").split("|")[1:]]
+                for ln in block.splitlines() if ln.startswith("| ") and not ln.startswith("| mode")}
+        self.assertEqual(sorted(rows), ["events", "residual"])   # no row for off itself
+        self.assertAlmostEqual(float(rows["residual"][0]), 0.4, delta=0.2)
+        self.assertEqual(rows["residual"][1], "fail")
+        self.assertEqual(float(rows["events"][0]), 0.0)
+        self.assertEqual(rows["events"][1], "fail")
+
     def test_results_json(self):
         with open(os.path.join(self.out, "results.json")) as f:
             res = json.load(f)

@@ -39,7 +39,8 @@ did not initialize, its trajectory is missing, empty or shorter than
 --min-poses poses, or its ATE RMSE exceeds --fail-ratio of the ground-truth
 path length. "n/a" means it could not be judged (e.g. no ground truth).
 
-Written to --out: table.md, table.csv (ATE RMSE table), runs.csv (one line
+Written to --out: table.md (also ATE relative to mode off where a column has
+one off run), table.csv (ATE RMSE table), runs.csv (one line
 per run, all numbers), results.json (all numbers and the alignment used)
 and plots/*.png (trajectory top view and ATE over time per run, ATE per
 level per mode, ROC of the dynamicity maps)."""
@@ -239,6 +240,32 @@ def ate_cell(rec):
     return rec["status"]
 
 
+def ratio_to_off_table(records):
+    """ATE RMSE of every other mode over that of mode off in the same column
+    (the form of the targets); only columns with exactly one off run."""
+    table = Table("ATE RMSE / mode off (below 1: better than plain VIO)")
+    by_column = {}
+    for r in records:
+        by_column.setdefault((r["sequence"], r["level"]), []).append(r)
+    for col, group in by_column.items():
+        offs = [r for r in group if r["row"] == "off"]
+        if len(offs) != 1:
+            continue
+        off = offs[0]
+        off_rmse = off["trajectory"]["ate"]["rmse"] if off["status"] == "ok" else None
+        for r in group:
+            if r is off:
+                continue
+            if r["status"] != "ok":
+                text = r["status"]
+            elif not off_rmse:
+                text = "n/a"
+            else:
+                text = fmt(r["trajectory"]["ate"]["rmse"] / off_rmse, 2)
+            table.set(r["row"], col, text)
+    return table
+
+
 def build_tables(records, alignment):
     tables = {}
     ate = Table(f"ATE RMSE [m] ({ALIGNMENTS[alignment]})")
@@ -250,6 +277,9 @@ def build_tables(records, alignment):
                 if r["status"] == "ok" else r["status"])
     tables["ate"] = ate
     tables["ate_percent"] = pct
+    ratio = ratio_to_off_table(records)
+    if ratio.cells:
+        tables["ate_ratio_to_off"] = ratio
     with_masks = [r for r in records if r["masks"]]
     if any("dynamicity" in r["masks"] for r in with_masks):
         auc = Table("ROC AUC of dynamicity D against motion masks")
