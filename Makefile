@@ -14,6 +14,7 @@ DEMO_DIR ?= $(REPO)/demo_output
 APT_PACKAGES := build-essential cmake git catkin ros-core-dev libroscpp-dev librosbag-dev libcv-bridge-dev \
   libimage-transport-dev libtf2-ros-dev libsensor-msgs-dev libnav-msgs-dev libvisualization-msgs-dev \
   libtopic-tools-dev python3-rosbag python3-roslaunch python3-rostest python3-venv python3-pip rviz \
+  python3-sensor-msgs python3-geometry-msgs python3-nav-msgs rosbash \
   libceres-dev libopencv-dev libeigen3-dev libsuitesparse-dev libgtest-dev
 PIP_PACKAGES := evo
 
