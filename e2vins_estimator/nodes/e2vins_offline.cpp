@@ -330,6 +330,7 @@ int main(int argc, char** argv) {
   summary.set("dropped", dropped);
   summary.setBool("events_absent", stats.events_absent);
   summary.set("median_solve_ms", median(stats.solve_ms));
+  summary.set("start_s", options.start);  // repeats of one sequence differ only here (tools/run_suite --repeats)
   summary.set("data_duration_s", data_seconds);
   summary.set("wall_time_s", wall);
   summary.set("real_time_factor", wall > 0 ? data_seconds / wall : 0.0);

@@ -14,8 +14,9 @@ import synthetic as S
 
 RUN_SUITE = os.path.join(S.REPO, "tools", "run_suite")
 
-# Stand-in for e2vins_offline: copies <seq>/fake_<mode>.txt to the trajectory,
-# writes a summary, and fails (exit 3, nothing written) for mode "events".
+# Stand-in for e2vins_offline: copies <seq>/fake_<mode>.txt (with --start S:
+# fake_<mode>_<S>.txt) to the trajectory, writes a summary, and fails (exit 3,
+# nothing written) for mode "events" and for mode residual started at 0.1 s.
 FAKE_RUNNER = textwrap.dedent("""\
     #!{python}
     import json, os, shutil, sys
@@ -26,15 +27,17 @@ FAKE_RUNNER = textwrap.dedent("""\
     seq = os.path.dirname(os.path.dirname(opt["--config"]))
     assert os.path.isfile(opt["--bag"])
     mode, out = opt["--mode"], opt["--out"]
+    start = opt.get("--start")
     os.makedirs(out, exist_ok=True)
     print("fake runner", mode)
-    if mode == "events":
+    if mode == "events" or (mode == "residual" and start == "0.1"):
         print("boom: estimator diverged", file=sys.stderr)
         sys.exit(3)
-    shutil.copy(os.path.join(seq, "fake_" + mode + ".txt"),
+    shutil.copy(os.path.join(seq, "fake_" + mode + ("_" + start if start else "") + ".txt"),
                 os.path.join(out, "trajectory_tum.txt"))
     with open(os.path.join(out, "summary.json"), "w") as f:
-        json.dump({{"mode": mode, "initialized": True, "resets": 0}}, f)
+        json.dump({{"mode": mode, "initialized": True, "resets": 0,
+                   "start_s": float(start or 0)}}, f)
 """)
 
 
@@ -56,10 +59,12 @@ class RunSuiteTest(unittest.TestCase):
             open(os.path.join(seq, "sequence.bag"), "w").close()
             S.write_gt(os.path.join(seq, "groundtruth.txt"), *gt)
             os.makedirs(os.path.join(seq, "masks"))
+            # repeats (--start 0.05, 0.1) of increasing error
             for mode in ("off", "residual"):
-                tmp_run = S.make_run(self.tmp.name, "scratch", rng, noise=0.01, gt=gt)
-                os.replace(os.path.join(tmp_run, "trajectory_tum.txt"),
-                           os.path.join(seq, f"fake_{mode}.txt"))
+                for suffix, noise in (("", 0.01), ("_0.05", 0.04), ("_0.1", 0.2)):
+                    tmp_run = S.make_run(self.tmp.name, "scratch", rng, noise=noise, gt=gt)
+                    os.replace(os.path.join(tmp_run, "trajectory_tum.txt"),
+                               os.path.join(seq, f"fake_{mode}{suffix}.txt"))
             self.seqs.append(seq)
         self.out = os.path.join(self.tmp.name, "results")
 
@@ -98,6 +103,39 @@ class RunSuiteTest(unittest.TestCase):
         self.assertIn(os.path.join("tools", "evaluate"), p.stdout)
         self.assertTrue(os.path.isfile(
             os.path.join(self.out, "ecmd_mid_s1", "off", "trajectory_tum.txt")))
+
+    def test_repeats_share_a_cell_with_median_and_failures(self):
+        p = subprocess.run([RUN_SUITE, "--sequences", self.seqs[0], "--out", self.out,
+                            "--offline", self.runner, "--modes", "off,residual",
+                            "--repeats", "3", "--evaluate"],
+                           capture_output=True, text=True, timeout=300)
+        self.assertEqual(p.returncode, 1, p.stderr)   # residual_r2 failed
+        self.assertIn("x 3 repeats", p.stderr)
+        self.assertIn("5/6 run(s) ok; failed: ecmd_none_s1/residual_r2", p.stderr)
+        seq_out = os.path.join(self.out, "ecmd_none_s1")
+        with open(os.path.join(seq_out, "off_r2", "runner.log")) as f:
+            self.assertIn("--start 0.1", f.read())
+        with open(os.path.join(seq_out, "residual_r2", "summary.json")) as f:
+            self.assertEqual(json.load(f)["start_s"], 0.1)   # the stub keeps its place
+        import csv
+        with open(os.path.join(self.out, "eval", "runs.csv")) as f:
+            runs = list(csv.DictReader(f))
+        self.assertEqual(len(runs), 6)
+        off = sorted(float(r["ate_rmse"]) for r in runs if r["mode"] == "off")
+        res = sorted(float(r["ate_rmse"]) for r in runs
+                     if r["mode"] == "residual" and r["status"] == "ok")
+        self.assertEqual(sorted({r["start_s"] for r in runs}), ["0", "0.05", "0.1"])
+        with open(os.path.join(self.out, "eval", "table.csv")) as f:
+            rows = {ln.split(",", 1)[0]: ln.split(",", 1)[1] for ln in f.read().splitlines()}
+        self.assertEqual(rows["off"], f'"{off[1]:.3f} ({off[0]:.3f}-{off[2]:.3f}, 3 runs)"')
+        # the failure counts as the worst run: the median is the larger success
+        self.assertEqual(rows["residual"],
+                         f'"{res[1]:.3f} ({res[0]:.3f}-{res[1]:.3f}, 3 runs, 1 fail)"')
+        with open(os.path.join(self.out, "eval", "table.md")) as f:
+            md = f.read()
+        ratio = md[md.index("ATE RMSE / mode off"):].splitlines()
+        cell = next(ln for ln in ratio if ln.startswith("| residual")).split("|")[2].strip()
+        self.assertAlmostEqual(float(cell), res[1] / off[1], delta=0.006)
 
     def test_missing_runner_is_a_clear_error(self):
         p = subprocess.run([RUN_SUITE, "--sequences", *self.seqs, "--out", self.out,

@@ -12,6 +12,7 @@ from . import masks as masks_mod
 from .errors import InputError
 from .metrics import ALIGNMENTS, SYNC_METHODS, evaluate_trajectory
 from .runs import describe_run, expand_run_args
+from . import repeats
 from .table import Table, column_title, fmt
 from .tum_io import read_tum
 
@@ -39,8 +40,14 @@ did not initialize, its trajectory is missing, empty or shorter than
 --min-poses poses, or its ATE RMSE exceeds --fail-ratio of the ground-truth
 path length. "n/a" means it could not be judged (e.g. no ground truth).
 
-Written to --out: table.md (also ATE relative to mode off where a column has
-one off run), table.csv (ATE RMSE table), runs.csv (one line
+Repeats: runs of one sequence and mode whose summary.json "start_s" differ
+(tools/run_suite --repeats) share a cell, which then shows the median, the
+range and the number of failures ("0.42 (0.31-0.87, 3 runs)"); a failed
+repeat counts as infinitely bad in the median. Other runs that would share a
+cell get rows of their own, labelled with their folder.
+
+Written to --out: table.md (also ATE relative to mode off, median over
+median, where a column has one off row), table.csv (ATE RMSE table), runs.csv (one line
 per run, all numbers), results.json (all numbers and the alignment used)
 and plots/*.png (trajectory top view and ATE over time per run, ATE per
 level per mode, ROC of the dynamicity maps)."""
@@ -224,80 +231,85 @@ def evaluate_masks(info, args):
 
 
 def disambiguate_rows(records):
-    """Two runs in the same cell: label rows with the run folder as well."""
+    """Two runs in the same cell: label rows with the run folder as well,
+    unless they are repeats (see repeats.py), which share one cell."""
     cells = {}
     for r in records:
         cells.setdefault((r["row"], r["sequence"], r["level"]), []).append(r)
     for group in cells.values():
-        if len(group) > 1:
+        if len(group) > 1 and not repeats.are_repeats(group):
             for r in group:
                 r["row"] = f'{r["mode"]} [{os.path.normpath(r["path"])}]'
 
 
-def ate_cell(rec):
-    if rec["status"] == "ok":
-        return fmt(rec["trajectory"]["ate"]["rmse"])
-    return rec["status"]
+def ate_rmse(rec):
+    return ((rec["trajectory"] or {}).get("ate") or {}).get("rmse")
+
+
+def ate_percent(rec):
+    return (rec["trajectory"] or {}).get("ate_percent")
 
 
 def ratio_to_off_table(records):
     """ATE RMSE of every other mode over that of mode off in the same column
-    (the form of the targets); only columns with exactly one off run."""
+    (the form of the targets), medians over repeats; only columns with one
+    off row (several off runs that are not repeats get their own rows)."""
     table = Table("ATE RMSE / mode off (below 1: better than plain VIO)")
-    by_column = {}
-    for r in records:
-        by_column.setdefault((r["sequence"], r["level"]), []).append(r)
-    for col, group in by_column.items():
-        offs = [r for r in group if r["row"] == "off"]
-        if len(offs) != 1:
+    cells = repeats.group_cells(records)
+    for (row, col), group in cells.items():
+        if row == "off" or ("off", col) not in cells:
             continue
-        off = offs[0]
-        off_rmse = off["trajectory"]["ate"]["rmse"] if off["status"] == "ok" else None
-        for r in group:
-            if r is off:
-                continue
-            if r["status"] != "ok":
-                text = r["status"]
-            elif not off_rmse:
-                text = "n/a"
-            else:
-                text = fmt(r["trajectory"]["ate"]["rmse"] / off_rmse, 2)
-            table.set(r["row"], col, text)
+        off_value, _, _ = repeats.cell_value(cells[("off", col)], ate_rmse)
+        value, _, _ = repeats.cell_value(group, ate_rmse)
+        if value is not None and math.isinf(value):
+            text = "fail"
+        elif value is None or not off_value or math.isinf(off_value):
+            text = "n/a"
+        else:
+            text = fmt(value / off_value, 2)
+        table.set(row, col, text)
     return table
 
 
 def build_tables(records, alignment):
     tables = {}
+    cells = repeats.group_cells(records)
     ate = Table(f"ATE RMSE [m] ({ALIGNMENTS[alignment]})")
     pct = Table("ATE RMSE [% of path length]")
-    for r in records:
-        col = (r["sequence"], r["level"])
-        ate.set(r["row"], col, ate_cell(r))
-        pct.set(r["row"], col, fmt(r["trajectory"]["ate_percent"], 2)
-                if r["status"] == "ok" else r["status"])
+    for (row, col), group in cells.items():
+        ate.set(row, col, repeats.describe(group, ate_rmse))
+        pct.set(row, col, repeats.describe(group, ate_percent, digits=2))
     tables["ate"] = ate
     tables["ate_percent"] = pct
     ratio = ratio_to_off_table(records)
     if ratio.cells:
         tables["ate_ratio_to_off"] = ratio
-    with_masks = [r for r in records if r["masks"]]
-    if any("dynamicity" in r["masks"] for r in with_masks):
+    masked = {k: [r for r in g if r["masks"]] for k, g in cells.items()}
+    masked = {k: g for k, g in masked.items() if g}
+
+    def mask_value(section, key):
+        return lambda r: ((r["masks"] or {}).get(section) or {}).get(key)
+
+    if any("dynamicity" in r["masks"] for g in masked.values() for r in g):
         auc = Table("ROC AUC of dynamicity D against motion masks")
-        for r in with_masks:
-            d = r["masks"].get("dynamicity")
-            auc.set(r["row"], (r["sequence"], r["level"]),
-                    fmt(d["auc"]) if d else "n/a")
+        for (row, col), group in masked.items():
+            auc.set(row, col, repeats.describe(group, mask_value("dynamicity", "auc"),
+                                                      count_failures=False))
         tables["dynamicity_auc"] = auc
-    if any("weights" in r["masks"] for r in with_masks):
+    if any("weights" in r["masks"] for g in masked.values() for r in g):
         wt = Table("Median feature weight, moving / static (dynamicity moving / static)")
-        for r in with_masks:
-            w = r["masks"].get("weights")
-            text = "n/a"
-            if w:
-                text = (f'{fmt(w["median_weight_moving"], 2)} / {fmt(w["median_weight_static"], 2)}'
-                        f' ({fmt(w["median_dynamicity_moving"], 2)} / '
-                        f'{fmt(w["median_dynamicity_static"], 2)})')
-            wt.set(r["row"], (r["sequence"], r["level"]), text)
+        for (row, col), group in masked.items():
+            if not any(r["masks"].get("weights") for r in group):
+                wt.set(row, col, "n/a")
+                continue
+            parts = [repeats.cell_value(group, mask_value("weights", k), False)[0]
+                     for k in ("median_weight_moving", "median_weight_static",
+                               "median_dynamicity_moving", "median_dynamicity_static")]
+            text = (f"{fmt(parts[0], 2)} / {fmt(parts[1], 2)}"
+                    f" ({fmt(parts[2], 2)} / {fmt(parts[3], 2)})")
+            if len(group) > 1:
+                text += f" [median of {len(group)} runs]"
+            wt.set(row, col, text)
         tables["weight_separation"] = wt
     return tables
 
@@ -315,7 +327,10 @@ def make_plots(out_dir, records, results, alignment):
     curves = []
     for rec, res in zip(records, results):
         title = f'{rec["row"]} - {rec["sequence"]} {rec["level"]}'.strip()
-        stem = _safe(f'{rec["sequence"]}_{rec["level"]}_{rec["row"]}')
+        start = repeats.start_of(rec)
+        if start:
+            title += f" (start {start:g} s)"
+        stem = _safe(f'{rec["sequence"]}_{rec["level"]}_{rec["row"]}' + (f"_start{start:g}" if start else ""))
         base, k = stem, 2
         while stem in used:
             stem, k = f"{base}_{k}", k + 1
@@ -331,10 +346,15 @@ def make_plots(out_dir, records, results, alignment):
         d = (rec["masks"] or {}).get("dynamicity")
         if d:
             curves.append((title, d["fpr"], d["tpr"], d["auc"]))
-    entries = [{"row": r["row"], "sequence": r["sequence"], "level": r["level"],
-                "status": r["status"],
-                "ate_rmse": (r["trajectory"] or {}).get("ate", {}).get("rmse")}
-               for r in records if r["status"] in ("ok", "fail")]
+    entries = []
+    for (row, (seq, level)), group in repeats.group_cells(records).items():
+        judged = [r for r in group if r["status"] in ("ok", "fail")]
+        if not judged:
+            continue
+        value, _, _ = repeats.cell_value(judged, ate_rmse)
+        ok = value is not None and not math.isinf(value)
+        entries.append({"row": row, "sequence": seq, "level": level,
+                        "status": "ok" if ok else "fail", "ate_rmse": value if ok else None})
     if entries:
         plots.plot_ate_bars(os.path.join(pdir, "ate_by_level.png"), entries,
                             ALIGNMENTS[alignment])
@@ -343,7 +363,7 @@ def make_plots(out_dir, records, results, alignment):
 
 
 RUNS_CSV_COLUMNS = (
-    "path", "mode", "sequence", "level", "layout", "seed", "initialized", "resets",
+    "path", "mode", "sequence", "level", "layout", "seed", "start_s", "initialized", "resets",
     "status", "ate_rmse",
     "ate_mean", "ate_max", "ate_percent", "path_length", "n_est", "n_matched",
     "coverage", "rpe_trans_rmse", "rpe_rot_rmse_deg", "dynamicity_auc",
@@ -360,6 +380,7 @@ def runs_csv_row(r):
     values = {
         "path": r["path"], "mode": r["mode"], "sequence": r["sequence"],
         "level": r["level"], "layout": r["layout"], "seed": r["seed"],
+        "start_s": repeats.start_of(r),
         "initialized": (r["summary"] or {}).get("initialized"),
         "resets": (r["summary"] or {}).get("resets"),
         "status": r["status"], "ate_rmse": ate.get("rmse"), "ate_mean": ate.get("mean"),

@@ -38,7 +38,15 @@ with the runner's output in OUT/<seq name>/<mode>/runner.log. It links
 SEQ/groundtruth.txt and SEQ/masks beside the runs (OUT/<seq name>/), and if a
 run fails it writes a summary.json stub ("initialized": false) so that
 tools/evaluate reports it as "fail". At the end it prints the evaluate
-command, or runs it with --evaluate (results in OUT/eval)."""
+command, or runs it with --evaluate (results in OUT/eval).
+
+With --repeats K every sequence x mode runs K times, repeat k (from 0)
+starting k x --start-step seconds into the bag (--start), repeat 0 in
+OUT/<seq name>/<mode> and the others in OUT/<seq name>/<mode>_r<k>. One
+monocular run is one sample: a start one frame later publishes other frames
+and finds other corners, and on our simulated sequences that alone changes
+the ATE of mode off by up to 5x. tools/evaluate then shows the median and
+range of each sequence x mode, and ratios between medians."""
 
 EPILOG = """\
 example:
@@ -72,6 +80,10 @@ def build_parser():
                         "(needed for the ROC AUC of the dynamicity maps)")
     p.add_argument("--runner-arg", action="append", default=[], metavar="ARG",
                    help="extra argument for the runner (repeatable)")
+    p.add_argument("--repeats", type=int, default=1, metavar="K",
+                   help="runs per sequence x mode, each starting --start-step later (default 1)")
+    p.add_argument("--start-step", type=float, default=0.05, metavar="SEC",
+                   help="start offset between repeats (default 0.05 s, one frame at 20 Hz)")
     p.add_argument("--skip-existing", action="store_true",
                    help="keep runs that already have a trajectory and a summary")
     p.add_argument("--evaluate", action="store_true",
@@ -97,8 +109,9 @@ def hms(seconds):
 
 
 class Job:
-    def __init__(self, seq_dir, seq_name, mode, out_dir, cmd):
+    def __init__(self, seq_dir, seq_name, mode, out_dir, cmd, repeat=0, start=0.0):
         self.seq_dir, self.seq_name, self.mode = seq_dir, seq_name, mode
+        self.repeat, self.start = repeat, start
         self.out_dir, self.cmd = out_dir, cmd
         self.rc = None
         self.seconds = 0.0
@@ -107,7 +120,7 @@ class Job:
 
     @property
     def name(self):
-        return f"{self.seq_name}/{self.mode}"
+        return f"{self.seq_name}/{self.mode}" + (f"_r{self.repeat}" if self.repeat else "")
 
 
 def check_sequences(seq_dirs):
@@ -197,6 +210,7 @@ def finish_summary(job):
     existed = bool(summary)
     summary.setdefault("mode", job.mode)
     summary.setdefault("sequence", job.seq_name)
+    summary.setdefault("start_s", job.start)  # a failed repeat still shares its cell
     if job.rc != 0:
         summary["runner_exit_code"] = job.rc
         last = last_log_line(os.path.join(job.out_dir, "runner.log"))
@@ -317,16 +331,21 @@ def make_jobs(seqs, modes, args):
     jobs = []
     for seq_dir, name in seqs:
         for mode in modes:
-            out_dir = os.path.join(os.path.abspath(args.out), name, mode)
-            cmd = [offline,
-                   "--config", os.path.join(seq_dir, "config", "e2vins.yaml"),
-                   "--bag", os.path.join(seq_dir, "sequence.bag"),
-                   "--out", out_dir, "--mode", mode, "--deterministic"]
-            # Only mode events runs the event front end, so only it has maps.
-            if args.dump_dynamicity and mode == "events":
-                cmd += ["--dump-dynamicity", os.path.join(out_dir, "dynamicity")]
-            cmd += list(args.runner_arg)
-            jobs.append(Job(seq_dir, name, mode, out_dir, cmd))
+            for k in range(args.repeats):
+                folder = mode if k == 0 else f"{mode}_r{k}"
+                out_dir = os.path.join(os.path.abspath(args.out), name, folder)
+                cmd = [offline,
+                       "--config", os.path.join(seq_dir, "config", "e2vins.yaml"),
+                       "--bag", os.path.join(seq_dir, "sequence.bag"),
+                       "--out", out_dir, "--mode", mode, "--deterministic"]
+                start = float(f"{k * args.start_step:.6g}")
+                if k:
+                    cmd += ["--start", f"{start:g}"]
+                # Only mode events runs the event front end, so only it has maps.
+                if args.dump_dynamicity and mode == "events":
+                    cmd += ["--dump-dynamicity", os.path.join(out_dir, "dynamicity")]
+                cmd += list(args.runner_arg)
+                jobs.append(Job(seq_dir, name, mode, out_dir, cmd, k, start))
     return jobs
 
 
@@ -353,6 +372,12 @@ def main(argv=None):
         return 2
     if args.jobs < 1:
         error("--jobs must be at least 1")
+        return 2
+    if args.repeats < 1:
+        error("--repeats must be at least 1")
+        return 2
+    if args.repeats > 1 and not args.start_step > 0:
+        error("--start-step must be above 0 with --repeats")
         return 2
     seqs, problems = check_sequences(args.sequences)
     if not (os.path.isfile(args.offline) and os.access(args.offline, os.X_OK)):
@@ -387,7 +412,8 @@ def main(argv=None):
 
     runner = Runner(args.timeout)
     progress = Progress(len(todo))
-    print(f"{PROG}: {len(todo)} run(s) of {len(seqs)} sequence(s) x {len(modes)} mode(s), "
+    times = f" x {args.repeats} repeats" if args.repeats > 1 else ""
+    print(f"{PROG}: {len(todo)} run(s) of {len(seqs)} sequence(s) x {len(modes)} mode(s){times}, "
           f"{args.jobs} at a time", file=sys.stderr)
     try:
         with ThreadPoolExecutor(max_workers=args.jobs) as pool:

@@ -1,0 +1,85 @@
+"""Repeats: several runs of one sequence and mode that differ only in where
+they start in the bag (summary.json "start_s", tools/run_suite --repeats).
+
+A monocular VIO run is one sample: starting one frame later changes which
+frames are published and which corners are found, and the ATE of mode off
+alone can change by a factor of 5 on our simulated sequences. A table cell
+over repeats gives the median, the range and the number of failures, and
+ratios are taken between medians.
+"""
+
+import math
+
+
+def start_of(rec):
+    """The run's start offset in the bag [s], or None if unknown."""
+    value = (rec.get("summary") or {}).get("start_s")
+    try:
+        value = float(value)
+    except (TypeError, ValueError):
+        return None
+    return value if math.isfinite(value) else None
+
+
+def are_repeats(group):
+    """Whether the runs of one table cell are repeats (all start offsets known
+    and distinct) rather than runs that need telling apart."""
+    starts = [start_of(r) for r in group]
+    return len(group) > 1 and None not in starts and len(set(starts)) == len(starts)
+
+
+def group_cells(records):
+    """{(row, (sequence, level)): [records]} in input order."""
+    cells = {}
+    for r in records:
+        cells.setdefault((r["row"], (r["sequence"], r["level"])), []).append(r)
+    return cells
+
+
+def median(values):
+    """Median; a failure counts as +inf (so most runs failing makes it inf)."""
+    vals = sorted(values)
+    if not vals:
+        return None
+    mid = len(vals) // 2
+    if len(vals) % 2:
+        return vals[mid]
+    lo, hi = vals[mid - 1], vals[mid]
+    return math.inf if math.isinf(hi) else 0.5 * (lo + hi)
+
+
+def cell_value(group, value_of, count_failures=True):
+    """Median over the group of value_of(rec) (None: n/a, skipped), failed runs
+    as +inf unless count_failures is False (for figures that stay meaningful
+    in a failed run, e.g. the AUC of its maps). Returns (median or None,
+    [finite values], number failed)."""
+    values, failed = [], 0
+    for r in group:
+        if count_failures and r["status"] == "fail":
+            failed += 1
+            values.append(math.inf)
+            continue
+        v = value_of(r)
+        if v is not None and math.isfinite(v):
+            values.append(v)
+    finite = [v for v in values if math.isfinite(v)]
+    return median(values), finite, failed
+
+
+def describe(group, value_of, digits=3, count_failures=True):
+    """Cell text: the value of a single run, or for repeats
+    'median (min-max, n runs[, k fail])'."""
+    value, finite, failed = cell_value(group, value_of, count_failures)
+    if len(group) == 1:
+        if failed:
+            return "fail"
+        return "n/a" if value is None else f"{value:.{digits}f}"
+    if value is None:
+        return "n/a"
+    head = "fail" if math.isinf(value) else f"{value:.{digits}f}"
+    if len(finite) > 1:
+        spread = f"{min(finite):.{digits}f}-{max(finite):.{digits}f}, "
+    else:
+        spread = "".join(f"{v:.{digits}f}, " for v in finite)
+    tail = f", {failed} fail" if failed else ""
+    return f"{head} ({spread}{len(group)} runs{tail})"
