@@ -308,7 +308,7 @@ def build_tables(records, alignment):
             text = (f"{fmt(parts[0], 2)} / {fmt(parts[1], 2)}"
                     f" ({fmt(parts[2], 2)} / {fmt(parts[3], 2)})")
             if len(group) > 1:
-                text += f" [median of {len(group)} runs]"
+                text += f" [median of {len(group)}]"
             wt.set(row, col, text)
         tables["weight_separation"] = wt
     return tables
