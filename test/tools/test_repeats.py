@@ -47,3 +47,22 @@ class RepeatsTest(unittest.TestCase):
 
 if __name__ == "__main__":
     unittest.main()
+
+
+class GeomeanColumnTest(unittest.TestCase):
+    def test_level_geomean_of_ratios(self):
+        from evaluation.cli import ratio_to_off_table
+
+        def run(mode, seq, value, status="ok"):
+            r = rec(status, value)
+            r.update(mode=mode, row=mode, sequence=seq, level="high")
+            return r
+        records = [run("off", "a", 1.0), run("events", "a", 0.5),
+                   run("off", "b", 1.0), run("events", "b", 2.0)]
+        table = ratio_to_off_table(records)
+        self.assertEqual(table.cells[("events", ("a", "high"))], "0.50")
+        self.assertEqual(table.cells[("events", ("geomean", "high"))], "1.00")
+        self.assertEqual(table.columns[-1], ("geomean", "high"))   # summary last
+        records += [run("off", "c", 1.0), run("events", "c", None, "fail")]
+        table = ratio_to_off_table(records)
+        self.assertEqual(table.cells[("events", ("geomean", "high"))], "1.00 (1 of 3 fail or n/a)")

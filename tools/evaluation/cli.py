@@ -13,7 +13,7 @@ from .errors import InputError
 from .metrics import ALIGNMENTS, SYNC_METHODS, evaluate_trajectory
 from .runs import describe_run, expand_run_args
 from . import repeats
-from .table import Table, column_title, fmt
+from .table import SUMMARY_SEQUENCE as GEOMEAN_COLUMN, Table, column_title, fmt
 from .tum_io import read_tum
 
 PROG = "evaluate"
@@ -253,9 +253,11 @@ def ate_percent(rec):
 def ratio_to_off_table(records):
     """ATE RMSE of every other mode over that of mode off in the same column
     (the form of the targets), medians over repeats; only columns with one
-    off row (several off runs that are not repeats get their own rows)."""
+    off row (several off runs that are not repeats get their own rows). Per
+    level with two or more sequences, a 'geomean <level>' column."""
     table = Table("ATE RMSE / mode off (below 1: better than plain VIO)")
     cells = repeats.group_cells(records)
+    ratios, columns = {}, {}
     for (row, col), group in cells.items():
         if row == "off" or ("off", col) not in cells:
             continue
@@ -267,7 +269,19 @@ def ratio_to_off_table(records):
             text = "n/a"
         else:
             text = fmt(value / off_value, 2)
+            ratios.setdefault((row, col[1]), []).append(value / off_value)
         table.set(row, col, text)
+        columns.setdefault((row, col[1]), []).append(col)
+    # One figure per level: the geometric mean over its sequences (ratios
+    # multiply, so a 2x loss and a 2x gain cancel).
+    for (row, level), cols in columns.items():
+        if len(cols) < 2:
+            continue
+        got = ratios.get((row, level), [])
+        text = fmt(math.exp(sum(math.log(r) for r in got) / len(got)), 2) if got else "n/a"
+        if 0 < len(got) < len(cols):
+            text += f" ({len(cols) - len(got)} of {len(cols)} fail or n/a)"
+        table.set(row, (GEOMEAN_COLUMN, level), text)
     return table
 
 

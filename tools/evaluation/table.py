@@ -16,12 +16,17 @@ def row_order(labels):
     return sorted(set(labels), key=key)
 
 
+# Sequence name of the per-level summary columns, placed after the others.
+SUMMARY_SEQUENCE = "geomean"
+
+
 def column_order(columns):
-    """Columns (sequence, level): by sequence, then none/low/mid/high."""
+    """Columns (sequence, level): by sequence, then none/low/mid/high; the
+    summary columns last."""
     def key(col):
         seq, level = col
         rank = KNOWN_LEVELS.index(level) if level in KNOWN_LEVELS else len(KNOWN_LEVELS)
-        return (seq, rank, level)
+        return (seq == SUMMARY_SEQUENCE, seq, rank, level)
     return sorted(set(columns), key=key)
 
 
