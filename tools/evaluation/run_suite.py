@@ -45,7 +45,7 @@ starting k x --start-step seconds into the bag (--start), repeat 0 in
 OUT/<seq name>/<mode> and the others in OUT/<seq name>/<mode>_r<k>. One
 monocular run is one sample: a start one frame later publishes other frames
 and finds other corners, and on our simulated sequences that alone changes
-the ATE of mode off by up to 5x. tools/evaluate then shows the median and
+the ATE of mode off by up to 6x. tools/evaluate then shows the median and
 range of each sequence x mode, and ratios between medians."""
 
 EPILOG = """\
