@@ -55,6 +55,14 @@ class MetricsTest(unittest.TestCase):
         self.assertLess(res_sim3.ate_rmse, 1e-6)
         self.assertAlmostEqual(res_sim3.alignment["scale"], 1 / 2.5, places=6)
 
+    def test_scale_error_is_reported_whatever_the_alignment(self):
+        for method in ("se3", "sim3", "posyaw"):
+            too_long = evaluate_trajectory(self.run_of(scale=1.02), self.gt, method)
+            self.assertAlmostEqual(too_long.scale_error_percent, 2.0, places=6, msg=method)
+            too_short = evaluate_trajectory(self.run_of(scale=0.99), self.gt, method)
+            self.assertAlmostEqual(too_short.scale_error_percent, -1.0, places=6, msg=method)
+        self.assertAlmostEqual(evaluate_trajectory(self.run_of(), self.gt).scale_error_percent, 0.0, places=6)
+
     def test_posyaw_alignment(self):
         res = evaluate_trajectory(self.run_of(yaw_only=True), self.gt, "posyaw")
         self.assertLess(res.ate_rmse, 1e-6)

@@ -380,7 +380,7 @@ RUNS_CSV_COLUMNS = (
     "path", "mode", "sequence", "level", "layout", "seed", "start_s", "initialized", "resets",
     "status", "ate_rmse",
     "ate_mean", "ate_max", "ate_percent", "path_length", "n_est", "n_matched",
-    "coverage", "rpe_trans_rmse", "rpe_rot_rmse_deg", "dynamicity_auc",
+    "coverage", "rpe_trans_rmse", "rpe_rot_rmse_deg", "scale_error_percent", "dynamicity_auc",
     "median_weight_moving", "median_weight_static", "median_dynamicity_moving",
     "median_dynamicity_static", "weight_auc", "reason")
 
@@ -402,7 +402,8 @@ def runs_csv_row(r):
         "path_length": t.get("path_length"), "n_est": t.get("n_est"),
         "n_matched": t.get("n_matched"), "coverage": t.get("coverage"),
         "rpe_trans_rmse": t.get("rpe_trans_rmse"),
-        "rpe_rot_rmse_deg": t.get("rpe_rot_rmse_deg"), "dynamicity_auc": d.get("auc"),
+        "rpe_rot_rmse_deg": t.get("rpe_rot_rmse_deg"),
+        "scale_error_percent": t.get("scale_error_percent"), "dynamicity_auc": d.get("auc"),
         "median_weight_moving": w.get("median_weight_moving"),
         "median_weight_static": w.get("median_weight_static"),
         "median_dynamicity_moving": w.get("median_dynamicity_moving"),

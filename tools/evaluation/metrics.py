@@ -38,6 +38,10 @@ class TrajectoryResult:
     rpe_trans_rmse: float = float("nan")      # [m] per rpe_delta metres
     rpe_rot_rmse_deg: float = float("nan")    # [deg] per rpe_delta metres
     rpe_delta_m: float = float("nan")
+    # How much longer the estimate is than the ground truth [%], from a
+    # Sim(3) fit whatever the alignment: with monocular VIO the spread of the
+    # SE(3) ATE between runs is mostly this.
+    scale_error_percent: float = float("nan")
     alignment: dict = field(default_factory=dict)
     # arrays for the plots (not written to JSON)
     t: np.ndarray = None
@@ -59,6 +63,7 @@ class TrajectoryResult:
             "rpe_delta_m": _num(self.rpe_delta_m),
             "rpe_trans_rmse": _num(self.rpe_trans_rmse),
             "rpe_rot_rmse_deg": _num(self.rpe_rot_rmse_deg),
+            "scale_error_percent": _num(self.scale_error_percent),
             "alignment": self.alignment,
         }
 
@@ -97,6 +102,16 @@ def align(est, ref, method):
         raise ValueError(f"unknown alignment {method!r}")
     return {"method": method, "rotation": np.asarray(rot).tolist(),
             "translation": np.asarray(trans).tolist(), "scale": float(scale)}
+
+
+def scale_error_percent(est, ref):
+    """100 (1/s - 1) for the Sim(3) scale s mapping est onto ref: positive
+    when the estimate is too long. NaN when the fit is degenerate."""
+    try:
+        scale = copy.deepcopy(est).align(ref, correct_scale=True)[2]
+    except Exception:  # all poses equal: no scale to fit
+        return float("nan")
+    return 100.0 * (1.0 / scale - 1.0) if scale > 0 else float("nan")
 
 
 SYNC_METHODS = ("nearest", "interpolate")
@@ -167,6 +182,8 @@ def evaluate_trajectory(est_tum, gt_tum, alignment="se3", max_dt=0.01,
     except Exception as e:  # degenerate geometry (e.g. all poses equal)
         res.reason = f"alignment failed: {e}"
         return res
+
+    res.scale_error_percent = scale_error_percent(est_s, ref_s)
 
     ape = metrics.APE(metrics.PoseRelation.translation_part)
     ape.process_data((ref_s, est_a))
