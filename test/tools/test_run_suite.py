@@ -135,7 +135,8 @@ class RunSuiteTest(unittest.TestCase):
             md = f.read()
         ratio = md[md.index("ATE RMSE / mode off"):].splitlines()
         cell = next(ln for ln in ratio if ln.startswith("| residual")).split("|")[2].strip()
-        self.assertAlmostEqual(float(cell), res[1] / off[1], delta=0.006)
+        self.assertAlmostEqual(float(cell.split()[0]), res[1] / off[1], delta=0.006)
+        self.assertRegex(cell, r"^\S+ \[\S+-\S+\]$")   # 3 repeats each: an interval
 
     def test_missing_runner_is_a_clear_error(self):
         p = subprocess.run([RUN_SUITE, "--sequences", *self.seqs, "--out", self.out,

@@ -252,12 +252,15 @@ def ate_percent(rec):
 
 def ratio_to_off_table(records):
     """ATE RMSE of every other mode over that of mode off in the same column
-    (the form of the targets), medians over repeats; only columns with one
-    off row (several off runs that are not repeats get their own rows). Per
-    level with two or more sequences, a 'geomean <level>' column."""
-    table = Table("ATE RMSE / mode off (below 1: better than plain VIO)")
+    (the form of the targets), medians over repeats, with the 90 % bootstrap
+    interval over repeats where both cells have three or more; only columns
+    with one off row (several off runs that are not repeats get their own
+    rows). Per level with two or more sequences, a 'geomean <level>' column."""
+    level_pct = round(100 * repeats.BOOTSTRAP_LEVEL)
+    table = Table(f"ATE RMSE / mode off (below 1: better than plain VIO; "
+                  f"[{level_pct} % bootstrap interval over repeats])")
     cells = repeats.group_cells(records)
-    ratios, columns = {}, {}
+    ratios, columns, samples = {}, {}, {}
     for (row, col), group in cells.items():
         if row == "off" or ("off", col) not in cells:
             continue
@@ -268,8 +271,11 @@ def ratio_to_off_table(records):
         elif value is None or not off_value or math.isinf(off_value):
             text = "n/a"
         else:
-            text = fmt(value / off_value, 2)
+            pair = (repeats.run_values(group, ate_rmse),
+                    repeats.run_values(cells[("off", col)], ate_rmse))
+            text = fmt(value / off_value, 2) + repeats.interval_text(repeats.ratio_interval([pair]))
             ratios.setdefault((row, col[1]), []).append(value / off_value)
+            samples.setdefault((row, col[1]), []).append(pair)
         table.set(row, col, text)
         columns.setdefault((row, col[1]), []).append(col)
     # One figure per level: the geometric mean over its sequences (ratios
@@ -278,7 +284,10 @@ def ratio_to_off_table(records):
         if len(cols) < 2:
             continue
         got = ratios.get((row, level), [])
-        text = fmt(math.exp(sum(math.log(r) for r in got) / len(got)), 2) if got else "n/a"
+        text = "n/a"
+        if got:
+            text = fmt(math.exp(sum(math.log(r) for r in got) / len(got)), 2)
+            text += repeats.interval_text(repeats.ratio_interval(samples[(row, level)]))
         if 0 < len(got) < len(cols):
             text += f" ({len(cols) - len(got)} of {len(cols)} fail or n/a)"
         table.set(row, (GEOMEAN_COLUMN, level), text)

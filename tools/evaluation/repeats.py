@@ -9,6 +9,7 @@ ratios are taken between medians.
 """
 
 import math
+import random
 
 
 def start_of(rec):
@@ -83,3 +84,68 @@ def describe(group, value_of, digits=3, count_failures=True):
         spread = "".join(f"{v:.{digits}f}, " for v in finite)
     tail = f", {failed} fail" if failed else ""
     return f"{head} ({spread}{len(group)} runs{tail})"
+
+
+# A ratio of medians over a handful of repeats is itself noisy: the ratio
+# table adds a bootstrap interval so that a gap to a target can be told from
+# the noise of the runs.
+BOOTSTRAP_MIN_RUNS = 3
+BOOTSTRAP_DRAWS = 2000
+BOOTSTRAP_LEVEL = 0.90
+
+
+def run_values(group, value_of):
+    """The group's values with failed runs as +inf (n/a runs left out)."""
+    _, finite, failed = cell_value(group, value_of)
+    return finite + [math.inf] * failed
+
+
+def _ratio(num, den):
+    if math.isinf(den):
+        return math.nan if math.isinf(num) else 0.0
+    return num / den if den > 0 else math.nan
+
+
+def _geomean(ratios):
+    """Geometric mean; a failure on one side (ratio inf or 0) decides it,
+    failures on both sides leave it undefined (NaN)."""
+    if any(math.isnan(r) for r in ratios):
+        return math.nan
+    worse, better = any(math.isinf(r) for r in ratios), any(r == 0 for r in ratios)
+    if worse or better:
+        return math.nan if worse and better else (math.inf if worse else 0.0)
+    return math.exp(sum(math.log(r) for r in ratios) / len(ratios))
+
+
+def ratio_interval(pairs, draws=BOOTSTRAP_DRAWS, level=BOOTSTRAP_LEVEL, seed=1):
+    """Central `level` bootstrap interval of the geometric mean over `pairs`
+    of median(numerator values) / median(denominator values) (for one pair:
+    that ratio). Each pair is (numerator values, denominator values), the
+    runs of one sequence in two modes, each resampled with replacement; +inf
+    stands for a failed run. None if a list has fewer than
+    BOOTSTRAP_MIN_RUNS values. Deterministic for a given seed."""
+    if not pairs or any(len(v) < BOOTSTRAP_MIN_RUNS for pair in pairs for v in pair):
+        return None
+    rng = random.Random(seed)
+    stats = []
+    for _ in range(draws):
+        ratios = [_ratio(median(rng.choices(num, k=len(num))), median(rng.choices(den, k=len(den))))
+                  for num, den in pairs]
+        stat = _geomean(ratios)
+        if not math.isnan(stat):
+            stats.append(stat)
+    if not stats:
+        return None
+    stats.sort()
+    tail = (1.0 - level) / 2.0
+    lo = stats[int(math.floor(tail * (len(stats) - 1)))]
+    hi = stats[int(math.ceil((1.0 - tail) * (len(stats) - 1)))]
+    return lo, hi
+
+
+def interval_text(interval, digits=2):
+    """' [lo-hi]' (a bound that is a failure reads 'fail'), '' for None."""
+    if interval is None:
+        return ""
+    lo, hi = (("fail" if math.isinf(v) else f"{v:.{digits}f}") for v in interval)
+    return f" [{lo}-{hi}]"
