@@ -47,8 +47,12 @@ repeat counts as infinitely bad in the median. Other runs that would share a
 cell get rows of their own, labelled with their folder.
 
 Written to --out: table.md (also ATE relative to mode off, median over
-median, where a column has one off row), table.csv (ATE RMSE table), runs.csv (one line
-per run, all numbers), results.json (all numbers and the alignment used)
+median, where a column has one off row, with "[lo-hi]", the 90 % bootstrap
+interval over the repeats when both modes have three or more, and per level
+the geometric mean of the ratios), table.csv (ATE RMSE table), runs.csv (one
+line per run, all numbers, including scale_error_percent: how much longer the
+estimate is than the ground truth from a Sim(3) fit, whatever --align says),
+results.json (all numbers and the alignment used)
 and plots/*.png (trajectory top view and ATE over time per run, ATE per
 level per mode, ROC of the dynamicity maps)."""
 
