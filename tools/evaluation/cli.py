@@ -290,7 +290,7 @@ def ratio_to_off_table(records):
         got = ratios.get((row, level), [])
         text = "n/a"
         if got:
-            text = fmt(math.exp(sum(math.log(r) for r in got) / len(got)), 2)
+            text = fmt(repeats.geomean(got), 2)
             text += repeats.interval_text(repeats.ratio_interval(samples[(row, level)]))
         if 0 < len(got) < len(cols):
             text += f" ({len(cols) - len(got)} of {len(cols)} fail or n/a)"

@@ -106,7 +106,7 @@ def _ratio(num, den):
     return num / den if den > 0 else math.nan
 
 
-def _geomean(ratios):
+def geomean(ratios):
     """Geometric mean; a failure on one side (ratio inf or 0) decides it,
     failures on both sides leave it undefined (NaN)."""
     if any(math.isnan(r) for r in ratios):
@@ -131,7 +131,7 @@ def ratio_interval(pairs, draws=BOOTSTRAP_DRAWS, level=BOOTSTRAP_LEVEL, seed=1):
     for _ in range(draws):
         ratios = [_ratio(median(rng.choices(num, k=len(num))), median(rng.choices(den, k=len(den))))
                   for num, den in pairs]
-        stat = _geomean(ratios)
+        stat = geomean(ratios)
         if not math.isnan(stat):
             stats.append(stat)
     if not stats:
