@@ -3,9 +3,10 @@ they start in the bag (summary.json "start_s", tools/run_suite --repeats).
 
 A monocular VIO run is one sample: starting one frame later changes which
 frames are published and which corners are found, and the ATE of mode off
-alone can change by a factor of 5 on our simulated sequences. A table cell
-over repeats gives the median, the range and the number of failures, and
-ratios are taken between medians.
+alone can change by a factor of 6 on our simulated sequences (mostly through
+a scale error of 1-2 %). A table cell over repeats gives the median, the
+range and the number of failures, ratios are taken between medians, and a
+bootstrap interval tells a ratio's gap to a target from the noise.
 """
 
 import math
