@@ -8,6 +8,7 @@
 #include "e2vins/estimator/pose_manifold.h"
 #include "e2vins/estimator/reprojection_factor.h"
 #include "e2vins/estimator/so3.h"
+#include "e2vins/estimator/stereo_reprojection_factor.h"
 #include "numeric_jacobian.h"
 
 using namespace e2vins;
@@ -185,4 +186,75 @@ TEST_F(ReprojectionFactorTest, ZeroInverseDepthFailsInsteadOfInf) {
   const double* params[] = {pose_i_.data(), pose_j_.data(), ex_.data(), zero.data()};
   Eigen::Vector2d r;
   EXPECT_FALSE(factor.Evaluate(params, r.data(), nullptr));
+}
+
+// A stereo rig: cam1 0.1 m along cam0's x axis, slightly rotated; the same
+// landmark as ReprojectionFactorTest seen by cam1 in frame j and in frame i.
+class StereoFactorTest : public ReprojectionFactorTest {
+ protected:
+  void SetUp() override {
+    ReprojectionFactorTest::SetUp();
+    std::mt19937 rng(8);
+    const Eigen::Quaterniond q_bc0 = poseRotation(ex_.data());
+    const Eigen::Vector3d t_bc0 = posePosition(ex_.data());
+    ex1_ = poseBlock(t_bc0 + q_bc0 * Eigen::Vector3d(0.1, 0.0, 0.0), q_bc0 * randomRotation(rng, 0.02));
+    const Eigen::Vector3d P_b = q_bc0 * (pt_i_ * 5.0) + t_bc0;
+    right_i_ = cam1Point(P_b);
+    const Eigen::Vector3d P_w = poseRotation(pose_i_.data()) * P_b + posePosition(pose_i_.data());
+    right_j_ = cam1Point(poseRotation(pose_j_.data()).conjugate() * (P_w - posePosition(pose_j_.data())));
+  }
+  // Normalized cam1 point of a body-frame point.
+  Eigen::Vector3d cam1Point(const Eigen::Vector3d& P_b) const {
+    const Eigen::Vector3d P_c1 = poseRotation(ex1_.data()).conjugate() * (P_b - posePosition(ex1_.data()));
+    return P_c1 / P_c1.z();
+  }
+  std::vector<double> ex1_;
+  Eigen::Vector3d right_i_, right_j_;
+};
+
+TEST_F(StereoFactorTest, ResidualsVanishAtTheTrueDepthOnly) {
+  StereoReprojectionFactor other_frame(pt_i_, right_j_, 300.0);
+  StereoSameFrameFactor same_frame(pt_i_, right_i_, 300.0);
+  const double* params[] = {pose_i_.data(), pose_j_.data(), ex_.data(), ex1_.data(), inv_depth_.data()};
+  const double* same_params[] = {ex_.data(), ex1_.data(), inv_depth_.data()};
+  Eigen::Vector2d r;
+  ASSERT_TRUE(other_frame.Evaluate(params, r.data(), nullptr));
+  EXPECT_LT(r.norm(), 1e-9);
+  ASSERT_TRUE(same_frame.Evaluate(same_params, r.data(), nullptr));
+  EXPECT_LT(r.norm(), 1e-9);
+  // At 4 m instead of 5 m the baseline shows as disparity: about
+  // sqrt_info * b * (1/4 - 1/5) = 300 * 0.1 * 0.05 = 1.5 on the x axis.
+  std::vector<double> wrong_depth = {1.0 / 4.0};
+  const double* wrong[] = {ex_.data(), ex1_.data(), wrong_depth.data()};
+  ASSERT_TRUE(same_frame.Evaluate(wrong, r.data(), nullptr));
+  EXPECT_NEAR(std::abs(r.x()), 1.5, 0.3);
+}
+
+TEST_F(StereoFactorTest, JacobiansMatchNumericDifferentiation) {
+  // Observations off the truth so that the residual is not zero.
+  const Eigen::Vector3d noise(0.002, -0.003, 0.0);
+  StereoReprojectionFactor other_frame(pt_i_, right_j_ + noise, 460.0 / 1.5);
+  const std::vector<const ceres::Manifold*> five = {&pose_manifold_, &pose_manifold_, &pose_manifold_,
+                                                    &pose_manifold_, nullptr};
+  const std::vector<std::vector<double>> blocks = {pose_i_, pose_j_, ex_, ex1_, inv_depth_};
+  auto ana = e2vins_test::analyticTangentJacobians(other_frame, blocks, five);
+  auto num = e2vins_test::numericTangentJacobians(other_frame, blocks, five);
+  EXPECT_LT(e2vins_test::jacobianRelativeError(ana, num), 1e-6);
+  for (const auto& J : ana) EXPECT_GT(J.norm(), 1e-3);  // every block matters
+
+  StereoSameFrameFactor same_frame(pt_i_, right_i_ + noise, 460.0 / 1.5);
+  const std::vector<const ceres::Manifold*> three = {&pose_manifold_, &pose_manifold_, nullptr};
+  const std::vector<std::vector<double>> same_blocks = {ex_, ex1_, inv_depth_};
+  ana = e2vins_test::analyticTangentJacobians(same_frame, same_blocks, three);
+  num = e2vins_test::numericTangentJacobians(same_frame, same_blocks, three);
+  EXPECT_LT(e2vins_test::jacobianRelativeError(ana, num), 1e-6);
+  for (const auto& J : ana) EXPECT_GT(J.norm(), 1e-3);
+}
+
+TEST_F(StereoFactorTest, ZeroInverseDepthFailsInsteadOfInf) {
+  std::vector<double> zero = {0.0};
+  StereoSameFrameFactor same_frame(pt_i_, right_i_, 300.0);
+  const double* params[] = {ex_.data(), ex1_.data(), zero.data()};
+  Eigen::Vector2d r;
+  EXPECT_FALSE(same_frame.Evaluate(params, r.data(), nullptr));
 }
