@@ -12,9 +12,19 @@
 #include "e2vins/estimator/pose_manifold.h"
 #include "e2vins/estimator/reprojection_factor.h"
 #include "e2vins/estimator/so3.h"
+#include "e2vins/estimator/stereo_reprojection_factor.h"
 #include "e2vins/estimator/weighted_loss.h"
 
 namespace e2vins {
+
+// Where the visual residuals of a track find their parameter blocks.
+struct VisualBlocks {
+  std::vector<double*> poses;     // window slots
+  double* extrinsic0 = nullptr;
+  double* extrinsic1 = nullptr;   // null: mono
+  double* td = nullptr;           // null: td not estimated
+  double sqrt_info = 1.0;
+};
 
 namespace {
 
@@ -119,6 +129,42 @@ struct FactorStore {
   }
 };
 
+struct VisualResidual {
+  ceres::CostFunction* cost;
+  std::vector<double*> blocks;
+};
+
+// The reprojection residuals of one track: cam0 of every later frame against
+// the anchor, and in stereo cam1 of every frame the matcher found it in. One
+// list serves the solve, the marginalization and the weights' residual costs.
+std::vector<VisualResidual> visualResiduals(FeatureTrack& f, const VisualBlocks& b, FactorStore* store) {
+  std::vector<VisualResidual> out;
+  const int i = f.start_frame;
+  for (size_t k = 1; k < f.obs.size(); ++k) {
+    double* pose_j = b.poses[i + static_cast<int>(k)];
+    if (b.td) {
+      out.push_back({store->keep(new ReprojectionTdFactor(observationPair(f, k), b.sqrt_info)),
+                     {b.poses[i], pose_j, b.extrinsic0, &f.inv_depth, b.td}});
+    } else {
+      out.push_back({store->keep(new ReprojectionFactor(f.obs[0].pt, f.obs[k].pt, b.sqrt_info)),
+                     {b.poses[i], pose_j, b.extrinsic0, &f.inv_depth}});
+    }
+  }
+  if (!b.extrinsic1) return out;
+  // The stereo terms leave td out: both images share one stamp.
+  for (size_t k = 0; k < f.obs.size(); ++k) {
+    if (!f.obs[k].has_right) continue;
+    if (k == 0) {
+      out.push_back({store->keep(new StereoSameFrameFactor(f.obs[0].pt, f.obs[0].pt_right, b.sqrt_info)),
+                     {b.extrinsic0, b.extrinsic1, &f.inv_depth}});
+    } else {
+      out.push_back({store->keep(new StereoReprojectionFactor(f.obs[0].pt, f.obs[k].pt_right, b.sqrt_info)),
+                     {b.poses[i], b.poses[i + static_cast<int>(k)], b.extrinsic0, b.extrinsic1, &f.inv_depth}});
+    }
+  }
+  return out;
+}
+
 }  // namespace
 
 struct Estimator::Slot {
@@ -168,6 +214,18 @@ void Estimator::loadCalibrationFromConfig() {
   td_block_[0] = td_;
   const Eigen::Matrix4d T = config_.cameras.empty() ? Eigen::Matrix4d::Identity() : config_.cameras[0].body_T_cam;
   writePose(T.block<3, 1>(0, 3), Eigen::Quaterniond(Eigen::Matrix3d(T.block<3, 3>(0, 0))), extrinsic_);
+  const Eigen::Matrix4d T1 = config_.stereo() ? config_.cameras[1].body_T_cam : T;
+  writePose(T1.block<3, 1>(0, 3), Eigen::Quaterniond(Eigen::Matrix3d(T1.block<3, 3>(0, 0))), extrinsic1_);
+}
+
+VisualBlocks Estimator::visualBlocks(bool with_td) {
+  VisualBlocks b;
+  for (Slot& s : slots_) b.poses.push_back(s.pose);
+  b.extrinsic0 = extrinsic_;
+  b.extrinsic1 = config_.stereo() ? extrinsic1_ : nullptr;
+  b.td = with_td ? td_block_ : nullptr;
+  b.sqrt_info = focalLength() / kPixelSigma;
+  return b;
 }
 
 void Estimator::clearLatestState() {
@@ -463,6 +521,10 @@ void Estimator::solveOnce(double* solve_ms, int* num_features, WeightRound* roun
   const bool calibrate = solves_since_init_ >= kCalibrationSettleSolves;
   problem.AddParameterBlock(extrinsic_, 7, &manifold);
   if (config_.estimate_extrinsic == 0 || !calibrate) problem.SetParameterBlockConstant(extrinsic_);
+  if (config_.stereo()) {
+    problem.AddParameterBlock(extrinsic1_, 7, &manifold);
+    if (config_.estimate_extrinsic == 0 || !calibrate) problem.SetParameterBlockConstant(extrinsic1_);
+  }
   td_block_[0] = td_;
   if (config_.estimate_td) {
     problem.AddParameterBlock(td_block_, 1);
@@ -487,7 +549,7 @@ void Estimator::solveOnce(double* solve_ms, int* num_features, WeightRound* roun
     problem.AddResidualBlock(store.keep(new ImuFactor(pre, gravity_)), nullptr, slots_[k - 1].pose,
                              slots_[k - 1].speedbias, slots_[k].pose, slots_[k].speedbias);
   }
-  const double sqrt_info = focalLength() / kPixelSigma;
+  const VisualBlocks blocks = visualBlocks(config_.estimate_td);
   int n_features = 0;
   for (auto& kv : features_.tracks()) {
     FeatureTrack& f = kv.second;
@@ -495,18 +557,7 @@ void Estimator::solveOnce(double* solve_ms, int* num_features, WeightRound* roun
     ++n_features;
     const double* weight = &weights_[f.id].weight;
     ceres::LossFunction* loss = store.keep(new WeightedLoss(robust_loss_.get(), weight));
-    const int i = f.start_frame;
-    for (size_t k = 1; k < f.obs.size(); ++k) {
-      const int j = i + static_cast<int>(k);
-      if (config_.estimate_td) {
-        const ReprojectionObservation o = observationPair(f, k);
-        problem.AddResidualBlock(store.keep(new ReprojectionTdFactor(o, sqrt_info)), loss,
-                                 slots_[i].pose, slots_[j].pose, extrinsic_, &f.inv_depth, td_block_);
-      } else {
-        problem.AddResidualBlock(store.keep(new ReprojectionFactor(f.obs[0].pt, f.obs[k].pt, sqrt_info)),
-                                 loss, slots_[i].pose, slots_[j].pose, extrinsic_, &f.inv_depth);
-      }
-    }
+    for (const VisualResidual& r : visualResiduals(f, blocks, &store)) problem.AddResidualBlock(r.cost, loss, r.blocks);
   }
   *num_features = n_features;
 
@@ -557,7 +608,7 @@ void Estimator::gaugeFix(const Eigen::Vector3d& p0, const Eigen::Quaterniond& q0
 }
 
 void Estimator::visualCosts(WeightRound* round) {
-  const double sqrt_info = focalLength() / kPixelSigma;
+  const VisualBlocks blocks = visualBlocks(config_.estimate_td);
   for (auto& kv : features_.tracks()) {
     FeatureTrack& f = kv.second;
     // Young features (triangulated, not yet in the solve) are scored too, so
@@ -565,12 +616,10 @@ void Estimator::visualCosts(WeightRound* round) {
     if (f.obs.size() < 2 || f.inv_depth <= 0) continue;
     double sum = 0.0;
     int terms = 0;
-    for (size_t k = 1; k < f.obs.size(); ++k) {
-      const int j = f.start_frame + static_cast<int>(k);
-      ReprojectionFactor factor(f.obs[0].pt, f.obs[k].pt, sqrt_info);
-      const double* params[] = {slots_[f.start_frame].pose, slots_[j].pose, extrinsic_, &f.inv_depth};
-      Eigen::Vector2d r;
-      if (!factor.Evaluate(params, r.data(), nullptr) || !r.allFinite()) continue;
+    FactorStore store;
+    for (const VisualResidual& v : visualResiduals(f, blocks, &store)) {
+      Eigen::VectorXd r(v.cost->num_residuals());
+      if (!v.cost->Evaluate(v.blocks.data(), r.data(), nullptr) || !r.allFinite()) continue;
       double rho[3];
       robust_loss_->Evaluate(r.squaredNorm(), rho);
       sum += rho[0];
@@ -645,6 +694,9 @@ WindowPoses Estimator::windowPosesForFeatures() const {
   }
   w.R_bc = poseRotation(extrinsic_).toRotationMatrix();
   w.t_bc = posePosition(extrinsic_);
+  w.has_cam1 = config_.stereo();
+  w.R_bc1 = poseRotation(extrinsic1_).toRotationMatrix();
+  w.t_bc1 = posePosition(extrinsic1_);
   return w;
 }
 
@@ -685,7 +737,7 @@ void Estimator::slideWindow(bool marginalize_oldest) {
         r.drop = {0, 1};
         marg.addResidual(r);
       }
-      const double sqrt_info = focalLength() / kPixelSigma;
+      const VisualBlocks blocks = visualBlocks(config_.estimate_td);
       for (auto& kv : features_.tracks()) {
         FeatureTrack& f = kv.second;
         if (f.start_frame != 0 || !features_.usable(f, windowSize()) || f.inv_depth <= 0) continue;
@@ -693,18 +745,13 @@ void Estimator::slideWindow(bool marginalize_oldest) {
         // Dynamic points are never baked into the prior (DESIGN.md §3).
         if (*weight < config_.margin_weight_thresh) continue;
         ceres::LossFunction* loss = store.keep(new WeightedLoss(robust_loss_.get(), weight));
-        for (size_t k = 1; k < f.obs.size(); ++k) {
+        for (const VisualResidual& v : visualResiduals(f, blocks, &store)) {
           MarginalizationResidual r;
           r.loss = loss;
-          if (config_.estimate_td) {
-            const ReprojectionObservation o = observationPair(f, k);
-            r.cost = store.keep(new ReprojectionTdFactor(o, sqrt_info));
-            r.blocks = {slots_[0].pose, slots_[k].pose, extrinsic_, &f.inv_depth, td_block_};
-          } else {
-            r.cost = store.keep(new ReprojectionFactor(f.obs[0].pt, f.obs[k].pt, sqrt_info));
-            r.blocks = {slots_[0].pose, slots_[k].pose, extrinsic_, &f.inv_depth};
-          }
-          r.drop = {0, 3};
+          r.cost = v.cost;
+          r.blocks = v.blocks;
+          for (size_t k = 0; k < r.blocks.size(); ++k)
+            if (r.blocks[k] == slots_[0].pose || r.blocks[k] == &f.inv_depth) r.drop.push_back(static_cast<int>(k));
           marg.addResidual(r);
         }
       }

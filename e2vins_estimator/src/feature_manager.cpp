@@ -1,6 +1,7 @@
 #include "e2vins/estimator/feature_manager.h"
 
 #include <cmath>
+#include <vector>
 
 #include <Eigen/SVD>
 
@@ -14,7 +15,7 @@ constexpr double kMaxDepth = 500.0;  // m; farther ones carry no translation inf
 bool FeatureManager::addFrame(int slot, const FeatureFrame& frame, double td) {
   int tracked = 0, fresh = 0;
   for (const FeatureObservation& o : frame.features) {
-    if (o.camera != 0) continue;  // mono: cam0 only
+    if (o.camera != 0) continue;  // cam1 observations join below
     if (!std::isfinite(o.x) || !std::isfinite(o.y)) continue;
     TrackObservation ob;
     ob.pt = Eigen::Vector3d(o.x, o.y, 1.0);
@@ -36,6 +37,14 @@ bool FeatureManager::addFrame(int slot, const FeatureFrame& frame, double td) {
       it->second.obs.push_back(ob);
       ++tracked;
     }
+  }
+  for (const FeatureObservation& o : frame.features) {
+    if (o.camera != 1 || !std::isfinite(o.x) || !std::isfinite(o.y)) continue;
+    auto it = tracks_.find(o.id);
+    if (it == tracks_.end() || it->second.endFrame() != slot) continue;  // no cam0 match in this frame
+    TrackObservation& ob = it->second.obs.back();
+    ob.has_right = true;
+    ob.pt_right = Eigen::Vector3d(o.x, o.y, 1.0);
   }
   last_tracked_ = tracked;
   if (slot < 2 || tracked < 20 || fresh > tracked) return true;
@@ -73,28 +82,47 @@ Eigen::Vector3d FeatureManager::worldPoint(const FeatureTrack& f, const WindowPo
   return poses.q[i] * (poses.R_bc * P_c + poses.t_bc) + poses.p[i];
 }
 
+namespace {
+
+// Two DLT rows of the normalized observation x in a camera with pose
+// X_cam = R X_anchor + t relative to the anchor camera.
+void addDltRows(const Eigen::Vector3d& x, const Eigen::Matrix3d& R, const Eigen::Vector3d& t,
+                std::vector<Eigen::Matrix<double, 1, 4>>* rows) {
+  Eigen::Matrix<double, 3, 4> P;
+  P.leftCols<3>() = R;
+  P.col(3) = t;
+  rows->push_back(x.x() * P.row(2) - P.row(0));
+  rows->push_back(x.y() * P.row(2) - P.row(1));
+}
+
+}  // namespace
+
 void FeatureManager::triangulate(const WindowPoses& poses) {
+  std::vector<Eigen::Matrix<double, 1, 4>> rows;
   for (auto& kv : tracks_) {
     FeatureTrack& f = kv.second;
-    if (f.obs.size() < 2 || f.inv_depth > 0) continue;
-    // DLT in the anchor camera frame: every observation k gives two rows of
-    // [x_k P_k3 - P_k1; y_k P_k3 - P_k2] X = 0 with P_k = [R_kc | t_kc].
+    if (f.inv_depth > 0) continue;
+    // DLT in the anchor camera frame: every observation gives two rows of
+    // [x P_3 - P_1; y P_3 - P_2] X = 0 with P = [R | t] of its camera.
     const int i = f.start_frame;
     const Eigen::Matrix3d R_wci = poses.q[i].toRotationMatrix() * poses.R_bc;
     const Eigen::Vector3d t_wci = poses.q[i] * poses.t_bc + poses.p[i];
-    Eigen::MatrixXd A(2 * f.obs.size(), 4);
+    rows.clear();
     for (size_t k = 0; k < f.obs.size(); ++k) {
       const int j = i + static_cast<int>(k);
-      const Eigen::Matrix3d R_wcj = poses.q[j].toRotationMatrix() * poses.R_bc;
+      const Eigen::Matrix3d R_wbj = poses.q[j].toRotationMatrix();
+      const Eigen::Matrix3d R_wcj = R_wbj * poses.R_bc;
       const Eigen::Vector3d t_wcj = poses.q[j] * poses.t_bc + poses.p[j];
-      // Camera j from camera i: X_j = R_ji X_i + t_ji.
-      Eigen::Matrix<double, 3, 4> P;
-      P.leftCols<3>() = R_wcj.transpose() * R_wci;
-      P.col(3) = R_wcj.transpose() * (t_wci - t_wcj);
-      const Eigen::Vector3d& x = f.obs[k].pt;
-      A.row(2 * k) = x.x() * P.row(2) - P.row(0);
-      A.row(2 * k + 1) = x.y() * P.row(2) - P.row(1);
+      addDltRows(f.obs[k].pt, R_wcj.transpose() * R_wci, R_wcj.transpose() * (t_wci - t_wcj), &rows);
+      if (poses.has_cam1 && f.obs[k].has_right) {
+        const Eigen::Matrix3d R_wc1 = R_wbj * poses.R_bc1;
+        const Eigen::Vector3d t_wc1 = poses.q[j] * poses.t_bc1 + poses.p[j];
+        addDltRows(f.obs[k].pt_right, R_wc1.transpose() * R_wci, R_wc1.transpose() * (t_wci - t_wc1), &rows);
+      }
     }
+    if (rows.size() < 4) continue;
+    Eigen::MatrixXd A(rows.size(), 4);
+    for (size_t r = 0; r < rows.size(); ++r) A.row(r) = rows[r];
     const Eigen::Vector4d X = Eigen::JacobiSVD<Eigen::MatrixXd>(A, Eigen::ComputeThinV).matrixV().col(3);
     if (std::abs(X(3)) < 1e-12) continue;
     const double depth = X(2) / X(3);

@@ -11,6 +11,7 @@
 #include <random>
 #include <vector>
 
+#include <Eigen/Geometry>
 #include <Eigen/SVD>
 
 #include "analytic_motion.h"
@@ -29,6 +30,7 @@ struct SequenceSpec {
   double td_true = 0.0;       // image stamps lag the IMU clock: content at stamp + td_true
   int max_features = 0;       // > 0: at most this many per frame, tracked ones first (like KLT)
   unsigned seed = 9;
+  double stereo_baseline = 0.0;  // > 0: a cam1 this far along cam0's x axis, observations of both
 };
 
 class SyntheticSequence {
@@ -46,6 +48,13 @@ class SyntheticSequence {
     cc.body_T_cam.block<3, 3>(0, 0) = R_bc_;
     cc.body_T_cam.block<3, 1>(0, 3) = t_bc_;
     config_.cameras = {cc};
+    if (spec.stereo_baseline > 0) {
+      e2vins::CameraConfig right = cc;
+      t_bc1_ = t_bc_ + R_bc_ * Eigen::Vector3d(spec.stereo_baseline, 0, 0);
+      right.body_T_cam.block<3, 1>(0, 3) = t_bc1_;
+      config_.cameras.push_back(right);
+      config_.num_of_cam = 2;
+    }
     config_.image_width = 752;
     config_.image_height = 480;
     config_.acc_n = 0.02;
@@ -112,14 +121,33 @@ class SyntheticSequence {
     }
     previous_.clear();
     for (const auto& o : f.features) previous_.insert(o.id);
+    if (spec_.stereo_baseline > 0) addRightObservations(t + spec_.td_true, sigma, &f);
     return f;
   }
 
  private:
-  bool project(size_t id, double t, Eigen::Vector2d* xy) const {
+  // cam1 observations (same ids) of the cam0 features that cam1 sees too.
+  void addRightObservations(double t, double sigma, e2vins::FeatureFrame* f) {
+    const size_t left_count = f->features.size();
+    for (size_t k = 0; k < left_count; ++k) {
+      Eigen::Vector2d xy;
+      if (!project(static_cast<size_t>(f->features[k].id), t, &xy, t_bc1_)) continue;
+      e2vins::FeatureObservation o = f->features[k];
+      o.camera = 1;
+      o.vx = o.vy = 0.0;
+      o.x = xy.x() + sigma * unit_(rng_);
+      o.y = xy.y() + sigma * unit_(rng_);
+      o.u = 376 * o.x + 376;
+      o.v = 376 * o.y + 240;
+      f->features.push_back(o);
+    }
+  }
+
+  bool project(size_t id, double t, Eigen::Vector2d* xy) const { return project(id, t, xy, t_bc_); }
+  bool project(size_t id, double t, Eigen::Vector2d* xy, const Eigen::Vector3d& t_bc) const {
     const MotionState st = motion_.at(t);
     const Eigen::Vector3d P_b = st.q.conjugate() * (landmarks_[id] - st.p);
-    const Eigen::Vector3d P_c = R_bc_.transpose() * (P_b - t_bc_);
+    const Eigen::Vector3d P_c = R_bc_.transpose() * (P_b - t_bc);
     if (P_c.z() < 0.5) return false;
     *xy = P_c.head<2>() / P_c.z();
     return std::abs(xy->x()) <= 0.95 && std::abs(xy->y()) <= 0.6;
@@ -130,6 +158,7 @@ class SyntheticSequence {
   AnalyticMotion motion_;
   Eigen::Matrix3d R_bc_;
   Eigen::Vector3d t_bc_{0.05, 0.0, 0.02};
+  Eigen::Vector3d t_bc1_ = t_bc_;
   std::vector<Eigen::Vector3d> landmarks_;
   std::set<int64_t> previous_;
   std::mt19937 rng_;
@@ -154,6 +183,18 @@ inline double alignedRmse(const std::vector<Eigen::Vector3d>& est, const std::ve
   double sum = 0;
   for (size_t k = 0; k < est.size(); ++k) sum += (R * (est[k] - me) + mg - gt[k]).squaredNorm();
   return std::sqrt(sum / est.size());
+}
+
+// Size of the estimate relative to the truth (1 = metric) by the scale of
+// the best similarity alignment; unlike path lengths, noise does not bias it.
+inline double similarityScale(const std::vector<Eigen::Vector3d>& est, const std::vector<Eigen::Vector3d>& gt) {
+  Eigen::Matrix3Xd src(3, est.size()), dst(3, gt.size());
+  for (size_t k = 0; k < est.size(); ++k) {
+    src.col(k) = est[k];
+    dst.col(k) = gt[k];
+  }
+  const Eigen::Matrix4d T = Eigen::umeyama(src, dst, true);
+  return 1.0 / T.block<3, 1>(0, 0).norm();
 }
 
 }  // namespace e2vins_test

@@ -82,6 +82,29 @@ TEST(Estimator, InitializesAndTracksSyntheticSequence) {
   for (const auto& kv : est.featureWeights()) EXPECT_EQ(kv.second.weight, 1.0);
 }
 
+TEST(Estimator, StereoTracksWithMetricScale) {
+  SequenceSpec spec;
+  spec.stereo_baseline = 0.12;
+  SyntheticSequence seq(spec);
+  ASSERT_TRUE(seq.config().stereo());
+  Estimator est(seq.config(), deterministic());
+  const RunOutput out = run(seq, est, 16.0);
+  for (const auto& r : out.resets) ADD_FAILURE() << "reset: " << r;
+  ASSERT_GT(out.est_p.size(), 120u);
+  const double rmse = e2vins_test::alignedRmse(out.est_p, out.gt_p);
+  SyntheticSequence mono_seq;
+  Estimator mono(mono_seq.config(), deterministic());
+  const RunOutput mono_out = run(mono_seq, mono, 16.0);
+  const double mono_rmse = e2vins_test::alignedRmse(mono_out.est_p, mono_out.gt_p);
+  std::printf("stereo ATE RMSE %.4f m, scale %.5f; mono %.4f m, scale %.5f\n", rmse, e2vins_test::similarityScale(out.est_p, out.gt_p), mono_rmse,
+              e2vins_test::similarityScale(mono_out.est_p, mono_out.gt_p));
+  // The baseline adds depth to every matched feature: a tighter trajectory
+  // than mono on the same motion and noise (0.015 vs 0.020 m when written).
+  EXPECT_LT(rmse, 0.9 * mono_rmse);
+  EXPECT_NEAR(e2vins_test::similarityScale(out.est_p, out.gt_p), 1.0, 0.006);
+  EXPECT_LT((est.latestGyroBias() - seq.spec().bg).norm(), 0.003);
+}
+
 TEST(Estimator, NoiseFreeSequenceIsRecoveredExactly) {
   SequenceSpec spec;
   spec.imu_noise = false;
@@ -277,6 +300,47 @@ TEST(FeatureManager, TriangulatesExactObservations) {
   shifted.q.erase(shifted.q.begin());
   EXPECT_EQ(fm.tracks().at(42).start_frame, 0);
   EXPECT_LT((FeatureManager::worldPoint(fm.tracks().at(42), shifted) - P_w).norm(), 1e-9);
+}
+
+TEST(FeatureManager, TriangulatesFromTheStereoPairOfOneFrame) {
+  FeatureManager fm(10.0 / 376.0);
+  WindowPoses poses;
+  poses.R_bc << 0, 0, 1, -1, 0, 0, 0, -1, 0;
+  poses.t_bc = Eigen::Vector3d(0.05, 0, 0.02);
+  poses.has_cam1 = true;
+  poses.R_bc1 = poses.R_bc;
+  poses.t_bc1 = poses.t_bc + poses.R_bc * Eigen::Vector3d(0.1, 0, 0);
+  poses.p.emplace_back(1.0, 2.0, 0.0);
+  poses.q.emplace_back(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()));
+  const Eigen::Vector3d P_w = poses.p[0] + poses.q[0] * Eigen::Vector3d(7.0, -1.0, 0.5);
+  FeatureFrame f;
+  for (int camera = 0; camera < 2; ++camera) {
+    const Eigen::Vector3d& t_bc = camera == 0 ? poses.t_bc : poses.t_bc1;
+    const Eigen::Vector3d P_c = poses.R_bc.transpose() * (poses.q[0].conjugate() * (P_w - poses.p[0]) - t_bc);
+    FeatureObservation o;
+    o.id = 7;
+    o.camera = camera;
+    o.x = P_c.x() / P_c.z();
+    o.y = P_c.y() / P_c.z();
+    f.features.push_back(o);
+  }
+  // A cam1 observation without a cam0 one is ignored.
+  FeatureObservation orphan = f.features.back();
+  orphan.id = 8;
+  f.features.push_back(orphan);
+  fm.addFrame(0, f, 0.0);
+  EXPECT_EQ(fm.tracks().count(8), 0u);
+  const FeatureTrack& tr = fm.tracks().at(7);
+  ASSERT_TRUE(tr.obs[0].has_right);
+  fm.triangulate(poses);
+  ASSERT_GT(tr.inv_depth, 0.0);
+  EXPECT_LT((FeatureManager::worldPoint(tr, poses) - P_w).norm(), 1e-9);
+  // Without the cam1 extrinsic one observation cannot be triangulated.
+  FeatureManager mono(10.0 / 376.0);
+  mono.addFrame(0, f, 0.0);
+  poses.has_cam1 = false;
+  mono.triangulate(poses);
+  EXPECT_LE(mono.tracks().at(7).inv_depth, 0.0);
 }
 
 TEST(FeatureManager, KeyframeByParallax) {

@@ -91,6 +91,8 @@ using WeightRoundFn =
 using WeightUpdateFn = std::function<bool(const std::map<int64_t, double>& residual_costs,
                                           std::map<int64_t, FeatureWeightState>* weights)>;
 
+struct VisualBlocks;  // estimator.cpp
+
 class Estimator {
  public:
   explicit Estimator(const Config& config, const EstimatorOptions& options = {});
@@ -146,6 +148,7 @@ class Estimator {
   void shiftSlots(int from);
   void dropSecondNewest();
   WindowPoses windowPosesForFeatures() const;
+  VisualBlocks visualBlocks(bool with_td);
   void updateLatestState();
   void gaugeFix(const Eigen::Vector3d& p0, const Eigen::Quaterniond& q0);
   void loadCalibrationFromConfig();
@@ -161,6 +164,7 @@ class Estimator {
   std::vector<Slot> slots_;
   int frame_count_ = -1;
   double extrinsic_[7];
+  double extrinsic1_[7];  // cam1 (stereo); a copy of cam0's in mono
   double td_block_[1];
   double td_ = 0.0;
   Eigen::Vector3d gravity_;

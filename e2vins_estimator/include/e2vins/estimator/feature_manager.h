@@ -21,6 +21,9 @@ struct TrackObservation {
   Eigen::Vector2d vel{0, 0};     // normalized-plane velocity
   double td = 0.0;               // time offset the frame was stamped with
   double dynamicity = 0.0;
+  // Stereo: the same feature in cam1 of this frame, when the matcher found it.
+  bool has_right = false;
+  Eigen::Vector3d pt_right{0, 0, 1};  // cam1 normalized, z = 1
 };
 
 struct FeatureTrack {
@@ -38,6 +41,10 @@ struct WindowPoses {
   std::vector<Eigen::Quaterniond> q;
   Eigen::Matrix3d R_bc = Eigen::Matrix3d::Identity();
   Eigen::Vector3d t_bc = Eigen::Vector3d::Zero();
+  // cam1 extrinsic; used for stereo observations only.
+  bool has_cam1 = false;
+  Eigen::Matrix3d R_bc1 = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d t_bc1 = Eigen::Vector3d::Zero();
 };
 
 class FeatureManager {
@@ -45,7 +52,8 @@ class FeatureManager {
   // min_parallax in normalized units (keyframe_parallax / focal length).
   explicit FeatureManager(double min_parallax) : min_parallax_(min_parallax) {}
 
-  // Adds the cam0 observations of frame `slot`. Returns true when the
+  // Adds the cam0 observations of frame `slot`, and the cam1 ones (same id)
+  // to the cam0 observation they match. Returns true when the
   // previous frame should stay as a keyframe (i.e. marginalize the oldest),
   // false when the second newest can be dropped.
   bool addFrame(int slot, const FeatureFrame& frame, double td);
@@ -55,7 +63,8 @@ class FeatureManager {
   bool usable(const FeatureTrack& f, int window_size) const;
   int usableCount(int window_size) const;
 
-  // Triangulates every track with >= 2 observations and no depth yet.
+  // Triangulates every track with no depth yet from its >= 2 observations,
+  // or from one plus its stereo observations.
   void triangulate(const WindowPoses& poses);
   // Drops tracks whose depth is invalid after a solve.
   void removeBadDepths();
