@@ -132,6 +132,7 @@ struct FactorStore {
 struct VisualResidual {
   ceres::CostFunction* cost;
   std::vector<double*> blocks;
+  int right_obs = -1;  // stereo terms: the observation whose cam1 point this is
 };
 
 // The reprojection residuals of one track: cam0 of every later frame against
@@ -156,10 +157,11 @@ std::vector<VisualResidual> visualResiduals(FeatureTrack& f, const VisualBlocks&
     if (!f.obs[k].has_right) continue;
     if (k == 0) {
       out.push_back({store->keep(new StereoSameFrameFactor(f.obs[0].pt, f.obs[0].pt_right, b.sqrt_info)),
-                     {b.extrinsic0, b.extrinsic1, &f.inv_depth}});
+                     {b.extrinsic0, b.extrinsic1, &f.inv_depth}, 0});
     } else {
       out.push_back({store->keep(new StereoReprojectionFactor(f.obs[0].pt, f.obs[k].pt_right, b.sqrt_info)),
-                     {b.poses[i], b.poses[i + static_cast<int>(k)], b.extrinsic0, b.extrinsic1, &f.inv_depth}});
+                     {b.poses[i], b.poses[i + static_cast<int>(k)], b.extrinsic0, b.extrinsic1, &f.inv_depth},
+                     static_cast<int>(k)});
     }
   }
   return out;
@@ -405,6 +407,7 @@ EstimatorResult Estimator::processFrame(const FeatureFrame& frame) {
   }
   features_.removeBadDepths();
   if (config_.dynamicity_mode == DynamicityMode::kOff) removeReprojectionOutliers();
+  if (config_.stereo()) removeStereoMismatches();
   res.initialized = true;
   res.pose_valid = true;
   res.pose.t = frame.t;
@@ -643,6 +646,26 @@ void Estimator::removeReprojectionOutliers() {
       it = tracks.erase(it);
     else
       ++it;
+  }
+}
+
+// A cam1 match that does not fit the solved states is a matching error (in
+// every mode: both images see the same instant, so it is not motion): drop
+// that match only, the track keeps its cam0 observations.
+void Estimator::removeStereoMismatches() {
+  auto& tracks = features_.tracks();
+  VisualBlocks px_blocks = visualBlocks(false);
+  px_blocks.sqrt_info = focalLength();  // residuals in pixels
+  for (auto& kv : tracks) {
+    FeatureTrack& f = kv.second;
+    if (!features_.usable(f, windowSize()) || f.inv_depth <= 0) continue;
+    FactorStore store;
+    for (const VisualResidual& v : visualResiduals(f, px_blocks, &store)) {
+      if (v.right_obs < 0) continue;
+      Eigen::VectorXd r(v.cost->num_residuals());
+      if (!v.cost->Evaluate(v.blocks.data(), r.data(), nullptr) || !(r.norm() <= kOutlierReprojectionPx))
+        f.obs[v.right_obs].has_right = false;
+    }
   }
 }
 

@@ -31,6 +31,7 @@ struct SequenceSpec {
   int max_features = 0;       // > 0: at most this many per frame, tracked ones first (like KLT)
   unsigned seed = 9;
   double stereo_baseline = 0.0;  // > 0: a cam1 this far along cam0's x axis, observations of both
+  int bad_match_every = 0;       // > 0: every n-th cam1 observation is a wrong match 15 px off
 };
 
 class SyntheticSequence {
@@ -137,6 +138,7 @@ class SyntheticSequence {
       o.vx = o.vy = 0.0;
       o.x = xy.x() + sigma * unit_(rng_);
       o.y = xy.y() + sigma * unit_(rng_);
+      if (spec_.bad_match_every > 0 && ++right_count_ % spec_.bad_match_every == 0) o.x += 15.0 / 376.0;
       o.u = 376 * o.x + 376;
       o.v = 376 * o.y + 240;
       f->features.push_back(o);
@@ -159,6 +161,7 @@ class SyntheticSequence {
   Eigen::Matrix3d R_bc_;
   Eigen::Vector3d t_bc_{0.05, 0.0, 0.02};
   Eigen::Vector3d t_bc1_ = t_bc_;
+  int64_t right_count_ = 0;
   std::vector<Eigen::Vector3d> landmarks_;
   std::set<int64_t> previous_;
   std::mt19937 rng_;

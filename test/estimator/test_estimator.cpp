@@ -103,6 +103,17 @@ TEST(Estimator, StereoTracksWithMetricScale) {
   EXPECT_LT(rmse, 0.9 * mono_rmse);
   EXPECT_NEAR(e2vins_test::similarityScale(out.est_p, out.gt_p), 1.0, 0.006);
   EXPECT_LT((est.latestGyroBias() - seq.spec().bg).norm(), 0.003);
+
+  // One cam1 match in ten 15 px off: the outlier check drops those matches.
+  spec.bad_match_every = 10;
+  SyntheticSequence bad_seq(spec);
+  Estimator bad(bad_seq.config(), deterministic());
+  const RunOutput bad_out = run(bad_seq, bad, 16.0);
+  for (const auto& r : bad_out.resets) ADD_FAILURE() << "reset with bad matches: " << r;
+  const double bad_rmse = e2vins_test::alignedRmse(bad_out.est_p, bad_out.gt_p);
+  std::printf("stereo with 10 %% bad matches: ATE RMSE %.4f m, scale %.5f\n", bad_rmse,
+              e2vins_test::similarityScale(bad_out.est_p, bad_out.gt_p));
+  EXPECT_LT(bad_rmse, mono_rmse);
 }
 
 TEST(Estimator, NoiseFreeSequenceIsRecoveredExactly) {

@@ -144,6 +144,7 @@ class Estimator {
   void visualCosts(WeightRound* round);
   bool detectFailure(std::string* reason) const;
   void removeReprojectionOutliers();
+  void removeStereoMismatches();
   void slideWindow(bool marginalize_oldest);
   void shiftSlots(int from);
   void dropSecondNewest();
