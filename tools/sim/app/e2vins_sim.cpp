@@ -1,6 +1,7 @@
 // e2vins_sim: writes a simulated sequence (bag + ground truth + masks +
-// config) into --out DIR. The ROS part is only the bag writing here; the
-// world, sensors and files come from the ROS-free e2vins_sim_core.
+// config; with --stereo also cam1's images) into --out DIR. The ROS part is
+// only the bag writing here; the world, sensors and files come from the
+// ROS-free e2vins_sim_core.
 #include <chrono>
 #include <cstdio>
 #include <exception>
@@ -90,6 +91,15 @@ class BagSink : public SequenceSink {
     files_->writeMask(t, mask);
   }
 
+  void onRightFrame(double t, const cv::Mat& image, const RenderOutput&) override {
+    const ros::Time stamp = rosTime(stampNs(start_, t));
+    std_msgs::Header header;
+    header.seq = right_seq_++;
+    header.stamp = stamp;
+    header.frame_id = layout_.right_frame_id;
+    bag_.write(layout_.right_image_topic, stamp, cv_bridge::CvImage(header, "bgr8", image).toImageMsg());
+  }
+
   void onEvents(double t_end, const std::vector<Event>& events) override {
     EventPacket packet;
     packet.seq = event_seq_++;
@@ -115,7 +125,7 @@ class BagSink : public SequenceSink {
   OutputFiles* files_;
   rosbag::Bag bag_;
   topic_tools::ShapeShifter events_;
-  uint32_t imu_seq_ = 0, frame_seq_ = 0, event_seq_ = 0;
+  uint32_t imu_seq_ = 0, frame_seq_ = 0, right_seq_ = 0, event_seq_ = 0;
 };
 
 }  // namespace
@@ -129,7 +139,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   if (help) {
-    std::printf("%s\n", simUsage().c_str());
+    std::printf("%s\n", simHelp().c_str());
     return 0;
   }
   try {

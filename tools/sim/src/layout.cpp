@@ -45,6 +45,10 @@ Layout makeLayout(LayoutKind kind) {
     l.event_topic = "/DAVIS346_left/events";
     l.event_kind = EventMessageKind::kDvRos;
     l.frame_id = "DAVIS346_left";
+    l.stereo_baseline = kEcmdStereoBaseline;
+    l.right_camera_name = "davis346_right";
+    l.right_image_topic = "/DAVIS346_right/image";
+    l.right_frame_id = "DAVIS346_right";
   } else {
     l.camera = {752, 480, 376.0, 376.0, 376.0, 240.0, 0.0, 0.0, 0.0, 0.0};
     l.camera_name = "cam0";
@@ -61,7 +65,12 @@ Layout makeLayout(LayoutKind kind) {
     l.odometry_topic = "/odometry";
     l.event_kind = EventMessageKind::kDvs;
     l.frame_id = "cam0";
+    l.stereo_baseline = kViodeStereoBaseline;
+    l.right_camera_name = "cam1";
+    l.right_image_topic = "/cam1/image_raw";
+    l.right_frame_id = "cam1";
   }
+  l.body_T_cam1 = l.body_T_cam * Eigen::Translation3d(l.stereo_baseline, 0.0, 0.0);
   return l;
 }
 

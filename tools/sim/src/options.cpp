@@ -2,6 +2,7 @@
 
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <set>
 
@@ -26,7 +27,19 @@ EventSynthesisConfig SimOptions::defaultSimEventConfig() {
 std::string simUsage() {
   return "usage: e2vins_sim --layout {ecmd,viode} --level {none,low,mid,high} --seed N --duration SECONDS "
          "--out DIR [--motion {street,rotation}] [--imu-noise-free] [--no-events] [--threads N] "
-         "[--event-rate HZ]";
+         "[--event-rate HZ] [--stereo]";
+}
+
+std::string simHelp() {
+  // Built from the layouts so that the text cannot drift from them.
+  const Layout ecmd = makeLayout(LayoutKind::kEcmd), viode = makeLayout(LayoutKind::kViode);
+  char baselines[96];
+  std::snprintf(baselines, sizeof(baselines), "%.2f m (ecmd) or %.2f m (viode)", ecmd.stereo_baseline,
+                viode.stereo_baseline);
+  return simUsage() + "\n  --stereo  also render cam1: cam0's intrinsics, " + baselines +
+         " to cam0's right, its own image noise, on " + ecmd.right_image_topic + " (ecmd) or " +
+         viode.right_image_topic + " (viode); the config gets num_of_cam 2, cam1.yaml and body_T_cam1. "
+         "Events and masks stay cam0's.";
 }
 
 namespace {
@@ -67,6 +80,10 @@ bool parseSimOptions(int argc, const char* const* argv, SimOptions* o, bool* hel
     }
     if (arg == "--no-events") {
       o->events = false;
+      continue;
+    }
+    if (arg == "--stereo") {
+      o->stereo = true;
       continue;
     }
     static const std::set<std::string> with_value = {"--layout", "--level",   "--seed",    "--duration",

@@ -113,7 +113,12 @@ void writeConfigFiles(const std::string& out_dir, const SequenceGenerator& g) {
   const fs::path dir = fs::path(out_dir) / "config";
   const Layout& l = g.layout();
   const SimOptions& o = g.options();
+  const bool stereo = o.stereo;
   writeCameraModel(*g.camera(), l.camera_name, (dir / "cam0.yaml").string());
+  if (stereo) writeCameraModel(*g.camera(), l.right_camera_name, (dir / "cam1.yaml").string());
+  auto opencvMatrix = [](const Eigen::Isometry3d& t) {
+    return "!!opencv-matrix\n   rows: 4\n   cols: 4\n   dt: d\n   data: [" + matrixRows(t.matrix()) + "]\n";
+  };
   const Config kDefaults;
   std::ofstream y(dir / "e2vins.yaml");
   if (!y) throw std::runtime_error((dir / "e2vins.yaml").string() + ": cannot open for writing");
@@ -121,15 +126,17 @@ void writeConfigFiles(const std::string& out_dir, const SequenceGenerator& g) {
   y << "%YAML:1.0\n"
     << "# e2vins_sim " << toString(l.kind) << " / " << toString(o.level) << " / seed " << o.seed
     << ": true intrinsics, extrinsic and IMU noise of this sequence.\n\n"
-    << "imu: 1\nnum_of_cam: 1\n\n"
+    << "imu: 1\nnum_of_cam: " << (stereo ? 2 : 1) << "\n\n"
     << "imu_topic: " << quoted(l.imu_topic) << "\n"
     << "image0_topic: " << quoted(l.image_topic) << "\n"
+    << (stereo ? "image1_topic: " + quoted(l.right_image_topic) + "\n" : "")
     << "output_path: " << quoted(output) << "\n\n"
     << "cam0_calib: \"cam0.yaml\"\n"
+    << (stereo ? "cam1_calib: \"cam1.yaml\"\n" : "")
     << "image_width: " << l.camera.width << "\nimage_height: " << l.camera.height << "\n\n"
     << "estimate_extrinsic: 0\n"
-    << "body_T_cam0: !!opencv-matrix\n   rows: 4\n   cols: 4\n   dt: d\n   data: ["
-    << matrixRows(l.body_T_cam.matrix()) << "]\n\n"
+    << "body_T_cam0: " << opencvMatrix(l.body_T_cam) << (stereo ? "body_T_cam1: " + opencvMatrix(l.body_T_cam1) : "")
+    << "\n"
     << "multiple_thread: 1\n\n"
     << "max_cnt: 150\n"
     << "min_dist: " << (l.kind == LayoutKind::kEcmd ? 20 : 30) << "\n"
@@ -166,6 +173,7 @@ void writeMetaJson(const std::string& out_dir, const SequenceGenerator& g, const
   const SimOptions& o = g.options();
   const Scene& sc = g.scene();
   const EventSynthesisConfig& e = o.events_config;
+  const bool stereo = o.stereo;
   ImuSynthesizer imu0(o.imu, o.seed, o.imu_noise_free);  // same seed: the initial biases of the run
   std::ostringstream j;
   j << "{\n"
@@ -186,6 +194,7 @@ void writeMetaJson(const std::string& out_dir, const SequenceGenerator& g, const
     << "  \"image_noise_sigma\": " << num(SequenceGenerator::kImageNoise) << ",\n"
     << "  \"image_encoding\": \"bgr8\",\n"
     << "  \"topics\": {\"image\": " << quoted(l.image_topic) << ", \"imu\": " << quoted(l.imu_topic)
+    << (stereo ? ", \"image1\": " + quoted(l.right_image_topic) : "")
     << ", \"events\": " << quoted(o.events ? l.event_topic : "") << ", \"odometry\": " << quoted(l.odometry_topic)
     << "},\n"
     << "  \"event_message_type\": " << quoted(eventArrayDataType(l.event_kind)) << ",\n"
@@ -195,6 +204,11 @@ void writeMetaJson(const std::string& out_dir, const SequenceGenerator& g, const
     << ", \"cy\": " << num(l.camera.cy) << ", \"k1\": " << num(l.camera.k1) << ", \"k2\": " << num(l.camera.k2)
     << ", \"p1\": " << num(l.camera.p1) << ", \"p2\": " << num(l.camera.p2) << "},\n"
     << "  \"body_T_cam0\": [" << matrixRows(l.body_T_cam.matrix()) << "],\n"
+    << (stereo ? "  \"stereo\": {\"baseline\": " + num(l.stereo_baseline) + ", \"frame_id1\": " +
+                     quoted(l.right_frame_id) + ", \"note\": \"cam1 = cam0's intrinsics, cam0 shifted along "
+                     "its +x by the baseline; events and masks are cam0's\"},\n  \"body_T_cam1\": [" +
+                     matrixRows(l.body_T_cam1.matrix()) + "],\n"
+               : "")
     << "  \"gravity\": [0, 0, " << num(-o.imu.g_norm) << "],\n"
     << "  \"imu_noise\": {\"acc_n\": " << num(o.imu.acc_n) << ", \"gyr_n\": " << num(o.imu.gyr_n)
     << ", \"acc_w\": " << num(o.imu.acc_w) << ", \"gyr_w\": " << num(o.imu.gyr_w)
@@ -235,7 +249,8 @@ void writeMetaJson(const std::string& out_dir, const SequenceGenerator& g, const
     << "},\n"
     << "  \"files\": {\"bag\": \"sequence.bag\", \"groundtruth\": \"groundtruth.txt\", \"imu_biases\": "
        "\"imu_biases.txt\", \"masks\": \"masks/<t in ns>.png\", \"config\": \"config/e2vins.yaml\", "
-       "\"calibration\": \"config/cam0.yaml\"}\n"
+       "\"calibration\": \"config/cam0.yaml\""
+    << (stereo ? ", \"calibration1\": \"config/cam1.yaml\"" : "") << "}\n"
     << "}\n";
   std::ofstream f(path);
   f << j.str();

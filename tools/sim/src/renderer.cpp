@@ -69,6 +69,7 @@ Renderer::Renderer(std::shared_ptr<const CameraModel> camera, const Eigen::Isome
 void Renderer::render(const Scene& scene, const BodyState& body, RenderOutput* out, int threads) const {
   out->intensity.create(height_, width_, CV_32FC1);
   out->object.create(height_, width_, CV_16SC1);
+  out->depth.create(height_, width_, CV_32FC1);
 
   const Eigen::Isometry3d world_T_body = Eigen::Translation3d(body.p) * body.q;
   const Eigen::Isometry3d world_T_cam = world_T_body * body_T_cam_;
@@ -165,6 +166,7 @@ void Renderer::renderTiles(const Scene& scene, const BodyState& body, const std:
     for (int y = tile.y0; y < tile.y1; ++y) {
       float* intensity = out->intensity.ptr<float>(y);
       int16_t* object = out->object.ptr<int16_t>(y);
+      float* depth = out->depth.ptr<float>(y);
       for (int x = tile.x0; x < tile.x1; ++x) {
         const size_t i = static_cast<size_t>(y) * width_ + x;
         const Eigen::Vector3d d = r_wc * rays_[i].cast<double>();
@@ -240,6 +242,8 @@ void Renderer::renderTiles(const Scene& scene, const BodyState& body, const std:
         }
         intensity[x] = std::min(1.0f, std::max(0.0f, value));
         object[x] = id;
+        // best is the distance along the unit ray; its z share is the depth.
+        depth[x] = hit == kSky ? std::numeric_limits<float>::infinity() : static_cast<float>(best * rays_[i].z());
       }
     }
   }

@@ -10,6 +10,28 @@
 namespace e2vins {
 namespace sim {
 
+namespace {
+
+// Noise stream of frame k of a camera. cam1's streams sit 500000 frames past
+// cam0's: more than any sequence has (3600 s at 20 Hz), so no two streams of
+// any seed coincide, and cam0's are those of the mono generator.
+uint64_t frameNoiseSeed(uint64_t seed, long frame, int camera) {
+  return seed * 1000003ull + static_cast<uint64_t>(frame) + 1 + static_cast<uint64_t>(camera) * 500000ull;
+}
+
+cv::Mat noisyBgr(const cv::Mat& intensity, uint64_t noise_seed) {
+  cv::Mat noise(intensity.size(), CV_32FC1);
+  cv::RNG rng(noise_seed);
+  rng.fill(noise, cv::RNG::NORMAL, 0.0, SequenceGenerator::kImageNoise);
+  cv::Mat grey;
+  cv::Mat(intensity + noise).convertTo(grey, CV_8U, 255.0, 0.5);
+  cv::Mat bgr;
+  cv::cvtColor(grey, bgr, cv::COLOR_GRAY2BGR);
+  return bgr;
+}
+
+}  // namespace
+
 SequenceGenerator::SequenceGenerator(const SimOptions& options)
     : options_(options),
       layout_(makeLayout(options.layout)),
@@ -17,7 +39,9 @@ SequenceGenerator::SequenceGenerator(const SimOptions& options)
       trajectory_(options.motion, layout_.body_nominal, options.seed),
       scene_(Scene::build(options.level, options.seed, options.duration, trajectory_)),
       renderer_(camera_, layout_.body_T_cam),
-      substeps_(std::max(1, static_cast<int>(std::lround(options.event_sample_rate / layout_.frame_rate)))) {}
+      substeps_(std::max(1, static_cast<int>(std::lround(options.event_sample_rate / layout_.frame_rate)))) {
+  if (options_.stereo) right_renderer_.emplace(camera_, layout_.body_T_cam1);
+}
 
 SequenceStats SequenceGenerator::run(SequenceSink* sink, const std::function<void(double)>& progress) {
   SequenceStats stats;
@@ -87,13 +111,7 @@ SequenceStats SequenceGenerator::run(SequenceSink* sink, const std::function<voi
 
     if (is_frame) {
       const long k = s / substeps_;
-      cv::Mat noise(rendered.intensity.size(), CV_32FC1);
-      cv::RNG rng(options_.seed * 1000003ull + static_cast<uint64_t>(k) + 1);
-      rng.fill(noise, cv::RNG::NORMAL, 0.0, kImageNoise);
-      cv::Mat grey;
-      cv::Mat(rendered.intensity + noise).convertTo(grey, CV_8U, 255.0, 0.5);
-      cv::Mat bgr;
-      cv::cvtColor(grey, bgr, cv::COLOR_GRAY2BGR);
+      const cv::Mat bgr = noisyBgr(rendered.intensity, frameNoiseSeed(options_.seed, k, 0));
       const cv::Mat mask = Renderer::movingMask(scene_, rendered, t);
       const double fraction = cv::countNonZero(mask) / static_cast<double>(mask.total());
       mask_sum += fraction;
@@ -101,6 +119,11 @@ SequenceStats SequenceGenerator::run(SequenceSink* sink, const std::function<voi
       ++stats.frames;
       if (synthesizer) flushPackets(t, false);
       sink->onFrame(t, bgr, mask, rendered);
+      if (right_renderer_) {
+        RenderOutput right;
+        right_renderer_->render(scene_, trajectory_.at(t), &right, threads);
+        sink->onRightFrame(t, noisyBgr(right.intensity, frameNoiseSeed(options_.seed, k, 1)), right);
+      }
     } else if (synthesizer) {
       flushPackets(t, false);
     }

@@ -22,6 +22,7 @@ struct SimOptions {
   MotionKind motion = MotionKind::kStreet;
   bool imu_noise_free = false;
   bool events = true;
+  bool stereo = false;  // also render cam1 (Layout::body_T_cam1) at every frame
   int threads = 2;
   double event_sample_rate = 500.0;  // Hz of log-intensity renderings (multiple of the frame rate)
   int64_t start_time = 1600000000;   // s: bag clock at sequence time 0
@@ -31,7 +32,8 @@ struct SimOptions {
   static EventSynthesisConfig defaultSimEventConfig();
 };
 
-std::string simUsage();
+std::string simUsage();  // one line, also quoted by argument errors
+std::string simHelp();   // --help: the usage and what the less obvious options do
 
 // Returns false with a one-line *error naming the bad argument.
 // Sets *help when --help was given (then nothing else is required).

@@ -39,7 +39,7 @@ class OutputFiles {
   std::FILE* biases_ = nullptr;
 };
 
-// config/e2vins.yaml + config/cam0.yaml for this sequence.
+// config/e2vins.yaml + config/cam0.yaml (+ config/cam1.yaml with --stereo) for this sequence.
 void writeConfigFiles(const std::string& out_dir, const SequenceGenerator& generator);
 // meta.json with every parameter and the run's statistics.
 void writeMetaJson(const std::string& out_dir, const SequenceGenerator& generator, const SequenceStats& stats);

@@ -21,6 +21,7 @@ namespace sim {
 struct RenderOutput {
   cv::Mat intensity;  // CV_32FC1 in [0,1]
   cv::Mat object;     // CV_16SC1: index of the agent seen first, -1 for the static world
+  cv::Mat depth;      // CV_32FC1: camera-frame z of the first hit (m), +inf for the sky
 };
 
 class Renderer {

@@ -5,6 +5,7 @@
 
 #include <functional>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -29,6 +30,9 @@ class SequenceSink {
                      const Eigen::Vector3d& gyr_bias) = 0;
   // image: bgr8 with noise; mask: 8-bit motion mask; rendered: noiseless render.
   virtual void onFrame(double t, const cv::Mat& image, const cv::Mat& mask, const RenderOutput& rendered) = 0;
+  // --stereo only, right after onFrame at the same t: cam1's bgr8 image (its
+  // own noise) and noiseless render. Mono sinks need not override it.
+  virtual void onRightFrame(double /*t*/, const cv::Mat& /*image*/, const RenderOutput& /*rendered*/) {}
   // One packet of events in (t_end - packet length, t_end], sorted by time.
   virtual void onEvents(double t_end, const std::vector<Event>& events) = 0;
 };
@@ -63,6 +67,7 @@ class SequenceGenerator {
   Trajectory trajectory_;
   Scene scene_;
   Renderer renderer_;
+  std::optional<Renderer> right_renderer_;  // cam1, with --stereo only
   int substeps_;
 };
 
