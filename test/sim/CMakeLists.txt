@@ -1,2 +1,12 @@
 e2vins_add_gtest(test_sim_kinematics SOURCES test_sim_kinematics.cpp LIBS e2vins_sim_core)
 e2vins_add_gtest(test_sim_sequence SOURCES test_sim_sequence.cpp LIBS e2vins_sim_core)
+e2vins_add_gtest(test_sim_stereo SOURCES test_sim_stereo.cpp LIBS e2vins_sim_core)
+# e2vins_sim --stereo run as a user would (no roscore): bag topics and the written config.
+if(TARGET e2vins_sim)
+  e2vins_add_gtest(test_sim_stereo_bag SOURCES test_sim_stereo_bag.cpp LIBS e2vins_sim_core ${E2VINS_ROS_LIBRARIES})
+  if(TARGET test_sim_stereo_bag)
+    target_include_directories(test_sim_stereo_bag SYSTEM PRIVATE ${E2VINS_ROS_INCLUDE_DIRS})
+    target_compile_definitions(test_sim_stereo_bag PRIVATE E2VINS_SIM_TOOL="$<TARGET_FILE:e2vins_sim>")
+    add_dependencies(test_sim_stereo_bag e2vins_sim)
+  endif()
+endif()
