@@ -24,3 +24,11 @@ target_include_directories(test_feature_msg SYSTEM PRIVATE ${E2VINS_ROS_INCLUDE_
 # bench: bench_feature_tracker
 add_executable(bench_feature_tracker bench_feature_tracker.cpp)
 target_link_libraries(bench_feature_tracker e2vins_feature_tracker)
+
+# Stereo: the cam0 -> cam1 matcher and the stamp pairing.
+e2vins_add_gtest(test_stereo_matcher
+  SOURCES test_stereo_matcher.cpp
+  LIBS e2vins_feature_tracker)
+e2vins_add_gtest(test_stereo_image_buffer
+  SOURCES test_stereo_image_buffer.cpp
+  LIBS e2vins_feature_tracker)

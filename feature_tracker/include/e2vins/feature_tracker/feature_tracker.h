@@ -14,15 +14,9 @@
 #include "e2vins/feature_tracker/affine_refinement.h"
 #include "e2vins/feature_tracker/corner_detector.h"
 #include "e2vins/feature_tracker/publish_gate.h"
+#include "e2vins/feature_tracker/tracker_input_error.h"
 
 namespace e2vins {
-
-// Bad input to FeatureTracker::track (wrong size or type, time going
-// backwards). what() is one line; the caller decides to drop the frame.
-class TrackerInputError : public std::invalid_argument {
- public:
-  using std::invalid_argument::invalid_argument;
-};
 
 class FeatureTracker {
  public:
