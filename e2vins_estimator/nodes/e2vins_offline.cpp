@@ -30,6 +30,8 @@ namespace {
 
 const char* const kUsage =
     "usage: e2vins_offline --config C.yaml --bag B.bag --out DIR [options]\n"
+    "  reads the config's imu_topic, image0_topic, event_topic (if set) and, with\n"
+    "  num_of_cam 2 (stereo), image1_topic: cam1 images pair with cam0 ones by stamp\n"
     "  --mode off|residual|events   override dynamicity_mode of the config\n"
     "  --deterministic              bit-identical runs (one Ceres thread, no solver time limit)\n"
     "  --sequential                 estimator on the reading thread, not beside it (slower, same results)\n"
@@ -88,6 +90,31 @@ Options parseOptions(int argc, char** argv) {
   if (o.bag.empty()) usageError("--bag is required");
   if (o.out.empty()) usageError("--out is required");
   return o;
+}
+
+// Decodes an image message to mono8. On a bad message: counts the drop
+// as <kind>_truncated / <kind>_bad_encoding, logs it and returns false.
+bool decodeImage(const sensor_msgs::ImageConstPtr& image, const std::string& kind, e2vins::Pipeline* pipeline,
+                 size_t* log_lines, cv::Mat* gray) {
+  // cv_bridge wraps the buffer without checking its length.
+  if (static_cast<uint64_t>(image->step) * image->height > image->data.size() || image->step == 0) {
+    pipeline->countDrop(kind + "_truncated");
+    if ((*log_lines)++ < 20)
+      std::cerr << "e2vins_offline: " << kind << " dropped: " << image->data.size() << " bytes, step "
+                << image->step << " x height " << image->height << " needs more\n";
+    return false;
+  }
+  try {
+    // Our own check first: cv_bridge's message for an unknown encoding names no alternatives.
+    if (!e2vins::isSupportedEncoding(image->encoding)) e2vins::toGrayscale(image->encoding, cv::Mat());
+    const cv_bridge::CvImageConstPtr cv_image = cv_bridge::toCvShare(image);
+    *gray = e2vins::toGrayscale(image->encoding, cv_image->image);
+  } catch (const std::exception& e) {
+    pipeline->countDrop(kind + "_bad_encoding");
+    if ((*log_lines)++ < 20) std::cerr << "e2vins_offline: " << kind << " dropped: " << e.what() << "\n";
+    return false;
+  }
+  return true;
 }
 
 // meta.json of a simulator sequence (beside the bag) names layout, level, seed.
@@ -217,6 +244,7 @@ int main(int argc, char** argv) {
 
   std::vector<std::string> topics = {config.imu_topic, config.image0_topic};
   if (events_from_bag) topics.push_back(config.event_topic);
+  if (config.stereo()) topics.push_back(config.image1_topic);
   rosbag::View full(bag);
   if (full.size() == 0) {
     std::cerr << "e2vins_offline: " << options.bag << ": bag is empty\n";
@@ -260,26 +288,19 @@ int main(int argc, char** argv) {
       }
       const double t = image->header.stamp.toSec();
       if (!options.events_txt.empty()) feedTextEventsUntil(t);
-      // cv_bridge wraps the buffer without checking its length.
-      if (static_cast<uint64_t>(image->step) * image->height > image->data.size() || image->step == 0) {
-        pipeline.countDrop("image_truncated");
-        if (log_lines++ < 20)
-          std::cerr << "e2vins_offline: image dropped: " << image->data.size() << " bytes, step " << image->step
-                    << " x height " << image->height << " needs more\n";
+      cv::Mat gray;
+      if (!decodeImage(image, "image", &pipeline, &log_lines, &gray)) continue;
+      const std::vector<e2vins::FrameReport> reports = pipeline.addImage(t, gray);
+      if (options.verbose) logFrames(reports);
+    } else if (config.stereo() && topic == config.image1_topic) {
+      const auto image = m.instantiate<sensor_msgs::Image>();
+      if (!image) {
+        pipeline.countDrop("image1_wrong_type");
         continue;
       }
       cv::Mat gray;
-      try {
-        // Our own check first: cv_bridge's message for an unknown encoding names no alternatives.
-        if (!e2vins::isSupportedEncoding(image->encoding)) e2vins::toGrayscale(image->encoding, cv::Mat());
-        const cv_bridge::CvImageConstPtr cv_image = cv_bridge::toCvShare(image);
-        gray = e2vins::toGrayscale(image->encoding, cv_image->image);
-      } catch (const std::exception& e) {
-        pipeline.countDrop("image_bad_encoding");
-        if (log_lines++ < 20) std::cerr << "e2vins_offline: image dropped: " << e.what() << "\n";
-        continue;
-      }
-      const std::vector<e2vins::FrameReport> reports = pipeline.addImage(t, gray);
+      if (!decodeImage(image, "image1", &pipeline, &log_lines, &gray)) continue;
+      const std::vector<e2vins::FrameReport> reports = pipeline.addRightImage(image->header.stamp.toSec(), gray);
       if (options.verbose) logFrames(reports);
     } else if (events_from_bag && topic == config.event_topic) {
       e2vins::EventMessageKind kind;
@@ -319,6 +340,10 @@ int main(int argc, char** argv) {
   summary.setBool("initialized", stats.initialized);
   summary.set("time_to_initialize_s", stats.initialized ? stats.init_t - stats.first_frame_t : -1.0);
   summary.set("images", static_cast<int64_t>(stats.images));
+  if (config.stereo()) {
+    summary.set("right_images", static_cast<int64_t>(stats.right_images));
+    summary.set("stereo_frames", static_cast<int64_t>(stats.stereo_frames));
+  }
   summary.set("frames", static_cast<int64_t>(stats.frames_processed));
   summary.set("poses_written", static_cast<int64_t>(outputs->posesWritten()));
   summary.set("imu_samples", static_cast<int64_t>(stats.imu_samples));

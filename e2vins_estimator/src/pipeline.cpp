@@ -11,6 +11,8 @@
 #include "e2vins/event_frontend/event_frontend.h"
 #include "e2vins/event_frontend/feature_dynamicity.h"
 #include "e2vins/feature_tracker/feature_tracker.h"
+#include "e2vins/feature_tracker/stereo_image_buffer.h"
+#include "e2vins/feature_tracker/stereo_matcher.h"
 
 namespace e2vins {
 namespace {
@@ -27,6 +29,10 @@ Pipeline::Pipeline(const Config& config, RunOutputs* outputs, const PipelineOpti
     throw std::invalid_argument(config_.source_file + ": no camera model for cam0");
   if (options_.run_front_ends) {
     tracker_ = std::make_unique<FeatureTracker>(config_, 0);
+    if (config_.stereo()) {
+      stereo_ = std::make_unique<StereoMatcher>(config_);
+      right_images_ = std::make_unique<StereoImageBuffer>();
+    }
     if (config_.hasEvents() && config_.dynamicity_mode == DynamicityMode::kEvents)
       events_ = std::make_unique<EventFrontend>(config_);
   }
@@ -108,6 +114,8 @@ void Pipeline::resetAll(const std::string& reason) {
   if (events_) events_ = std::make_unique<EventFrontend>(config_);
   if (!pending_.empty()) stats_.dropped["image_discarded_by_reset"] += pending_.size();
   pending_.clear();
+  // Waiting cam1 images stay: their stream notices a restart on its own, and
+  // one may already be the first of the restarted stream.
   last_imu_t_ = last_event_t_ = -1.0;
   imu_admission_.restart();
   image_admission_.restart();
@@ -195,12 +203,33 @@ std::vector<FrameReport> Pipeline::addImage(double t, const cv::Mat& gray) {
     return {};
   }
   if (stats_.first_frame_t < 0) stats_.first_frame_t = t;
-  pending_.push_back({t, gray.clone()});
+  pending_.push_back({t, gray.clone(), cv::Mat()});
+  return drain(false);
+}
+
+std::vector<FrameReport> Pipeline::addRightImage(double t, const cv::Mat& gray) {
+  if (!stereo_) throw std::logic_error("Pipeline::addRightImage needs a stereo config and run_front_ends");
+  ++stats_.right_images;
+  if (gray.type() != CV_8UC1 || gray.cols != config_.image_width || gray.rows != config_.image_height) {
+    ++stats_.dropped["image1_wrong_size"];
+    log("cam1 image at t=" + std::to_string(t) + " dropped: " + std::to_string(gray.cols) + "x" +
+        std::to_string(gray.rows) + " type " + std::to_string(gray.type()) + ", expected " +
+        std::to_string(config_.image_width) + "x" + std::to_string(config_.image_height) + " mono8");
+    return {};
+  }
+  if (!right_images_->addRight(t, gray.clone())) {
+    ++stats_.dropped["image1_out_of_order"];
+    return {};
+  }
   return drain(false);
 }
 
 std::vector<FrameReport> Pipeline::finish() {
   drain(true);
+  if (right_images_) {
+    right_images_->clear();  // nothing left to pair with
+    countUnpairedRightImages();
+  }
   back_end_->waitIdle();
   collectBackEnd();
   std::vector<FrameReport> reports;
@@ -210,7 +239,7 @@ std::vector<FrameReport> Pipeline::finish() {
 
 std::vector<FrameReport> Pipeline::drain(bool flush) {
   while (!pending_.empty()) {
-    const PendingImage& next = pending_.front();
+    PendingImage& next = pending_.front();
     const double newest = pending_.back().t;
     const bool imu_ready = last_imu_t_ >= next.t;
     if (events_ && !events_given_up_ && last_event_t_ < 0 && stats_.first_frame_t >= 0 &&
@@ -222,7 +251,8 @@ std::vector<FrameReport> Pipeline::drain(bool flush) {
     }
     const bool events_ready = !eventsExpected() || last_event_t_ >= next.t ||
                               newest - next.t > options_.max_event_wait;
-    if (!flush && !(imu_ready && events_ready)) break;
+    const bool right_ready = !stereo_ || pairWithRightImage(&next, flush);
+    if (!flush && !(imu_ready && events_ready && right_ready)) break;
     if (!imu_ready && last_imu_t_ < next.t) {
       // No IMU to reach this frame: at the end of a bag, or the IMU stopped.
       ++stats_.dropped["image_without_imu"];
@@ -232,10 +262,35 @@ std::vector<FrameReport> Pipeline::drain(bool flush) {
     processImage(next);
     pending_.pop_front();
   }
+  if (right_images_) countUnpairedRightImages();
   collectBackEnd();
   std::vector<FrameReport> reports;
   reports.swap(ready_);
   return reports;
+}
+
+bool Pipeline::pairWithRightImage(PendingImage* image, bool flush) {
+  if (image->right.empty()) image->right = right_images_->takeFor(image->t);
+  if (!image->right.empty()) return true;
+  return flush || !right_images_->mayStillArrive(image->t) ||
+         pending_.back().t - image->t > options_.max_right_image_wait;
+}
+
+void Pipeline::countUnpairedRightImages() {
+  const uint64_t unpaired = right_images_->takeDiscardedCount();
+  if (unpaired > 0) stats_.dropped["image1_without_image0"] += unpaired;
+}
+
+void Pipeline::addStereoMatches(const PendingImage& image, FeatureFrame* frame) {
+  if (image.right.empty()) return;  // counted when it was taken up
+  try {
+    const std::vector<FeatureObservation> matches = stereo_->match(image.gray, image.right, *frame);
+    frame->features.insert(frame->features.end(), matches.begin(), matches.end());
+    ++stats_.stereo_frames;
+  } catch (const TrackerInputError& e) {
+    ++stats_.dropped["image1_rejected_by_matcher_kept"];
+    log(std::string("stereo part of the frame dropped: ") + e.what());
+  }
 }
 
 MotionSnapshot Pipeline::snapshotForFrontEnd() {
@@ -248,6 +303,14 @@ MotionSnapshot Pipeline::snapshotForFrontEnd() {
 }
 
 void Pipeline::processImage(const PendingImage& image) {
+  if (stereo_ && image.right.empty()) {
+    ++stats_.dropped["image0_without_image1_kept"];
+    if (!said_right_image_missing_) {
+      said_right_image_missing_ = true;
+      log("no cam1 image (" + config_.image1_topic + ") for the cam0 image at t=" + std::to_string(image.t) +
+          ": tracked mono (counted as image0_without_image1_kept; said once)");
+    }
+  }
   const MotionSnapshot snapshot = snapshotForFrontEnd();
   const auto start = std::chrono::steady_clock::now();
   FrameReport report;
@@ -289,6 +352,12 @@ void Pipeline::processImage(const PendingImage& image) {
   if (events_) events_->annotateFeatures(event_result, &frame);
   frame.dynamicity_may_veto = map_may_veto;
   if (!tracker_->publishThisFrame()) return;
+  if (stereo_) {
+    // Stereo matching is tracking work: its time goes into tracker_ms.
+    const auto stereo_start = std::chrono::steady_clock::now();
+    addStereoMatches(image, &frame);
+    report.timing.tracker_ms += millisecondsSince(stereo_start);
+  }
   submitToBackEnd(std::move(frame), std::move(report), millisecondsSince(start), have_map);
 }
 

@@ -1,7 +1,11 @@
 // ROS adapter around e2vins::FeatureTracker: images (and optional
 // dynamicity maps) in, sensor_msgs/PointCloud features and a track image out.
+// Stereo configs also take image1_topic: the cam0 features are matched into
+// the cam1 image of the same stamp and published as camera 1 observations
+// (camera_of_point = 1, same id) in the same message.
 #include <cmath>
 #include <deque>
+#include <memory>
 #include <string>
 
 #include <cv_bridge/cv_bridge.h>
@@ -13,14 +17,17 @@
 #include "node_config.h"
 #include "e2vins/feature_tracker/feature_tracker.h"
 #include "e2vins/feature_tracker/grayscale.h"
+#include "e2vins/feature_tracker/stereo_image_buffer.h"
+#include "e2vins/feature_tracker/stereo_matcher.h"
 #include "feature_msg.h"
 #include "image_msg_check.h"
 
 namespace e2vins {
 namespace {
 
-constexpr double kStampMatchTolerance = 1e-3;  // s, image vs dynamicity map
-constexpr size_t kMaxPendingImages = 3;        // wait at most this many frames for a map
+constexpr double kStampMatchTolerance = 1e-3;  // s, image vs dynamicity map (and cam0 vs cam1)
+constexpr size_t kMaxPendingImages = 3;        // wait at most this many frames for a map or cam1 image
+constexpr double kMaxRightImageWait = 0.1;     // s of newer cam0 images to wait for a cam1 image
 constexpr size_t kMaxBufferedMaps = 30;
 constexpr double kMapStreamStalled = 0.5;      // s: newest map this old, stop waiting
 constexpr double kGapReset = 1.0;              // s without images: start the tracks afresh
@@ -38,6 +45,11 @@ class FeatureTrackerNode {
     if (config.show_track) track_pub_ = pnh.advertise<sensor_msgs::Image>("feature_img", 10);
     image_sub_ = nh.subscribe(config.image0_topic, 100, &FeatureTrackerNode::onImage, this);
     dyn_sub_ = pnh.subscribe("dynamicity", 30, &FeatureTrackerNode::onDynamicity, this);
+    if (config.stereo()) {
+      stereo_ = std::make_unique<StereoMatcher>(config);
+      right_sub_ = nh.subscribe(config.image1_topic, 100, &FeatureTrackerNode::onRightImage, this);
+      ROS_INFO("feature_tracker: stereo, matching into %s", config.image1_topic.c_str());
+    }
     ROS_INFO("feature_tracker: tracking %s (%dx%d), max_cnt %d, min_dist %d, freq %.1f Hz",
              config.image0_topic.c_str(), tracker_.imageWidth(), tracker_.imageHeight(),
              config.max_cnt, config.min_dist, config.freq);
@@ -47,6 +59,7 @@ class FeatureTrackerNode {
   struct PendingImage {
     ros::Time stamp;
     cv::Mat gray;
+    cv::Mat right;  // stereo: the cam1 image once paired
   };
   struct DynamicityMap {
     ros::Time stamp;
@@ -71,36 +84,56 @@ class FeatureTrackerNode {
                         t, last_stamp_, dropped_out_of_order_);
       return;
     }
+    cv::Mat gray;
+    if (!decodeImage(msg, "image", &gray)) return;
+    have_last_stamp_ = true;
+    last_stamp_ = t;
+    pending_.push_back({msg->header.stamp, gray, cv::Mat()});
+    processPending();
+  }
+
+  void onRightImage(const sensor_msgs::ImageConstPtr& msg) {
+    cv::Mat gray;
+    if (!decodeImage(msg, "cam1 image", &gray)) return;
+    // The buffer notices a restarted stream (jump back) by itself.
+    if (!right_images_.addRight(msg->header.stamp.toSec(), gray)) {
+      ++dropped_right_out_of_order_;
+      ROS_WARN_THROTTLE(kWarnPeriod, "feature_tracker: cam1 image at %.6f out of order, dropped (%zu so far)",
+                        msg->header.stamp.toSec(), dropped_right_out_of_order_);
+      return;
+    }
+    processPending();
+  }
+
+  // Size, buffer and encoding checks of an image message, then mono8 (a
+  // copy of its own). False, counted and warned about, on a bad message.
+  bool decodeImage(const sensor_msgs::ImageConstPtr& msg, const char* what, cv::Mat* gray) {
     if (static_cast<int>(msg->width) != tracker_.imageWidth() ||
         static_cast<int>(msg->height) != tracker_.imageHeight()) {
       ++dropped_wrong_size_;
-      ROS_WARN_THROTTLE(kWarnPeriod, "feature_tracker: image is %ux%u but the config says %dx%d, dropped (%zu so far)",
-                        msg->width, msg->height, tracker_.imageWidth(), tracker_.imageHeight(),
+      ROS_WARN_THROTTLE(kWarnPeriod, "feature_tracker: %s is %ux%u but the config says %dx%d, dropped (%zu so far)",
+                        what, msg->width, msg->height, tracker_.imageWidth(), tracker_.imageHeight(),
                         dropped_wrong_size_);
-      return;
+      return false;
     }
     std::string buffer_error;
     if (!image_msg::bufferIsConsistent(*msg, &buffer_error)) {
       ++dropped_bad_encoding_;
       ROS_WARN_THROTTLE(kWarnPeriod, "feature_tracker: %s, dropped (%zu so far)", buffer_error.c_str(),
                         dropped_bad_encoding_);
-      return;
+      return false;
     }
-    cv::Mat gray;
     try {
       // Our own check first: it names the encodings we do read.
       if (!isSupportedEncoding(msg->encoding)) toGrayscale(msg->encoding, cv::Mat());
-      gray = toGrayscale(msg->encoding, cv_bridge::toCvShare(msg)->image).clone();
+      *gray = toGrayscale(msg->encoding, cv_bridge::toCvShare(msg)->image).clone();
     } catch (const std::exception& e) {  // ImageEncodingError or cv_bridge::Exception
       ++dropped_bad_encoding_;
       ROS_WARN_THROTTLE(kWarnPeriod, "feature_tracker: %s, dropped (%zu so far)", e.what(),
                         dropped_bad_encoding_);
-      return;
+      return false;
     }
-    have_last_stamp_ = true;
-    last_stamp_ = t;
-    pending_.push_back({msg->header.stamp, gray});
-    processPending();
+    return true;
   }
 
   void onDynamicity(const sensor_msgs::ImageConstPtr& msg) {
@@ -141,17 +174,51 @@ class FeatureTrackerNode {
 
   // Frames wait briefly for their dynamicity map once maps are flowing; a
   // frame whose map cannot come any more (a later one arrived, or too many
-  // frames are waiting) is tracked without.
+  // frames are waiting) is tracked without. Stereo frames wait the same way
+  // for their cam1 image, and go on mono without it.
   void processPending() {
     while (!pending_.empty()) {
-      const PendingImage& img = pending_.front();
+      PendingImage& img = pending_.front();
       const DynamicityMap* map = mapFor(img.stamp);
       const bool give_up = maps_.empty() || maps_.back().stamp > img.stamp ||
                            (img.stamp - maps_.back().stamp).toSec() > kMapStreamStalled ||
                            pending_.size() > kMaxPendingImages;
-      if (map == nullptr && !give_up) return;
+      if (map == nullptr && !give_up) break;
+      if (stereo_ && !pairWithRightImage(&img)) break;
       trackAndPublish(img, map != nullptr ? &map->map : nullptr);
       pending_.pop_front();
+    }
+    if (stereo_) {
+      const uint64_t unpaired = right_images_.takeDiscardedCount();
+      if (unpaired > 0) {
+        dropped_right_unpaired_ += unpaired;
+        ROS_WARN_THROTTLE(kWarnPeriod, "feature_tracker: cam1 image without a cam0 image, dropped (%zu so far)",
+                          dropped_right_unpaired_);
+      }
+    }
+  }
+
+  // False while the cam1 image of the oldest waiting frame may still come.
+  bool pairWithRightImage(PendingImage* img) {
+    const double t = img->stamp.toSec();
+    if (img->right.empty()) img->right = right_images_.takeFor(t);
+    return !img->right.empty() || !right_images_.mayStillArrive(t) || pending_.size() > kMaxPendingImages ||
+           (pending_.back().stamp - img->stamp).toSec() > kMaxRightImageWait;
+  }
+
+  // Appends the camera 1 matches of a published stereo frame.
+  void addStereoMatches(const PendingImage& img, FeatureFrame* frame) {
+    if (img.right.empty()) {
+      ++frames_without_right_;
+      ROS_WARN_THROTTLE(kWarnPeriod, "feature_tracker: no %s image for %.6f, published mono (%zu so far)",
+                        config_.image1_topic.c_str(), img.stamp.toSec(), frames_without_right_);
+      return;
+    }
+    try {
+      const std::vector<FeatureObservation> matches = stereo_->match(img.gray, img.right, *frame);
+      frame->features.insert(frame->features.end(), matches.begin(), matches.end());
+    } catch (const TrackerInputError& e) {
+      ROS_WARN_THROTTLE(kWarnPeriod, "feature_tracker: %s, published mono", e.what());
     }
   }
 
@@ -171,6 +238,7 @@ class FeatureTrackerNode {
     have_tracked_ = true;
     last_tracked_ = t;
     if (!tracker_.publishThisFrame()) return;
+    if (stereo_) addStereoMatches(img, &frame);
     sensor_msgs::PointCloud msg = feature_msg::toMsg(frame, "world");
     msg.header.stamp = img.stamp;  // exact, not via double
     feature_pub_.publish(msg);
@@ -184,14 +252,17 @@ class FeatureTrackerNode {
 
   Config config_;
   FeatureTracker tracker_;
+  std::unique_ptr<StereoMatcher> stereo_;  // stereo configs only
+  StereoImageBuffer right_images_{kStampMatchTolerance};
   ros::Publisher feature_pub_, track_pub_;
-  ros::Subscriber image_sub_, dyn_sub_;
+  ros::Subscriber image_sub_, dyn_sub_, right_sub_;
   std::deque<PendingImage> pending_;
   std::deque<DynamicityMap> maps_;
   bool have_last_stamp_ = false, have_tracked_ = false;
   double last_stamp_ = 0.0, last_tracked_ = 0.0;
   size_t dropped_out_of_order_ = 0, dropped_wrong_size_ = 0, dropped_bad_encoding_ = 0,
-         dropped_bad_maps_ = 0;
+         dropped_bad_maps_ = 0, dropped_right_out_of_order_ = 0, dropped_right_unpaired_ = 0,
+         frames_without_right_ = 0;
 };
 
 }  // namespace

@@ -25,10 +25,13 @@ target_include_directories(test_feature_msg SYSTEM PRIVATE ${E2VINS_ROS_INCLUDE_
 add_executable(bench_feature_tracker bench_feature_tracker.cpp)
 target_link_libraries(bench_feature_tracker e2vins_feature_tracker)
 
-# Stereo: the cam0 -> cam1 matcher and the stamp pairing.
+# Stereo: the cam0 -> cam1 matcher, the stamp pairing, and both through the pipeline.
 e2vins_add_gtest(test_stereo_matcher
   SOURCES test_stereo_matcher.cpp
   LIBS e2vins_feature_tracker)
 e2vins_add_gtest(test_stereo_image_buffer
   SOURCES test_stereo_image_buffer.cpp
   LIBS e2vins_feature_tracker)
+e2vins_add_gtest(test_stereo_pipeline
+  SOURCES test_stereo_pipeline.cpp
+  LIBS e2vins_estimator)

@@ -58,6 +58,37 @@ TEST(FeatureMsg, RoundTrip) {
   }
 }
 
+// Stereo: a feature seen by both cameras is two points with one id, told
+// apart by camera_of_point only; both must come through as they were.
+TEST(FeatureMsg, StereoPairKeepsOneIdInTwoCameras) {
+  FeatureFrame in;
+  in.t = 12.5;
+  FeatureObservation left;
+  left.id = 4242;
+  left.u = 100.25;
+  left.x = -0.2;
+  left.vx = 0.3;
+  left.dynamicity = 0.6;
+  FeatureObservation right = left;
+  right.camera = 1;
+  right.u = 88.5;
+  right.x = -0.25;
+  right.vx = 0.0;
+  in.features = {left, right};
+  FeatureFrame out;
+  std::string error;
+  ASSERT_TRUE(feature_msg::fromMsg(feature_msg::toMsg(in), &out, &error)) << error;
+  ASSERT_EQ(out.features.size(), 2u);
+  for (int c = 0; c < 2; ++c) {
+    EXPECT_EQ(out.features[c].id, 4242);
+    EXPECT_EQ(out.features[c].camera, c);
+    EXPECT_NEAR(out.features[c].u, in.features[c].u, 1e-4);
+    EXPECT_NEAR(out.features[c].x, in.features[c].x, 1e-6);
+    EXPECT_NEAR(out.features[c].vx, in.features[c].vx, 1e-6);
+    EXPECT_NEAR(out.features[c].dynamicity, 0.6, 1e-6);
+  }
+}
+
 TEST(FeatureMsg, PlainVinsMessageWithoutOurChannels) {
   sensor_msgs::PointCloud msg = feature_msg::toMsg(sampleFrame());
   msg.channels.resize(5);

@@ -30,6 +30,8 @@ struct EventStats;
 class EventFrontend;
 struct FeatureDepth;
 class FeatureTracker;
+class StereoMatcher;
+class StereoImageBuffer;
 class FeatureDynamicityTracker;
 
 struct PipelineOptions {
@@ -55,6 +57,9 @@ struct PipelineOptions {
   // Event packets this far (s) from the IMU clock are dropped: one stray
   // stamp would otherwise make every later event look backwards.
   double max_event_offset = 1.0;
+  // Stereo: a left image waits at most this long (data time of the newer
+  // left images) for its right image, then goes on mono (counted).
+  double max_right_image_wait = 0.1;
 };
 
 // What happened to one processed frame, for logs and publishers.
@@ -76,6 +81,8 @@ struct FrameReport {
 
 struct PipelineStats {
   uint64_t images = 0, frames_processed = 0, imu_samples = 0, event_packets = 0;
+  // Stereo only: cam1 images accepted, and frames handed on with cam1 matches.
+  uint64_t right_images = 0, stereo_frames = 0;
   uint64_t resets = 0;
   std::vector<std::string> reset_reasons;
   bool initialized = false;
@@ -97,6 +104,13 @@ class Pipeline {
   // cover them; returns the reports of the frames the estimator finished
   // since the last call (in frame order).
   std::vector<FrameReport> addImage(double t, const cv::Mat& gray);
+  // Stereo configs only (std::logic_error otherwise): the cam1 image of the
+  // same stamp (within 1 ms) as a cam0 image given to addImage, in either
+  // order. Its features are matched into it on published frames and added
+  // as camera 1 observations. A cam0 image whose cam1 image does not come
+  // goes on mono ("image0_without_image1_kept"); a cam1 image without its
+  // cam0 image is dropped ("image1_without_image0").
+  std::vector<FrameReport> addRightImage(double t, const cv::Mat& gray);
   void addEvents(const std::vector<Event>& events);
   // Processes what is still waiting (end of the bag) and returns every
   // report not returned yet.
@@ -121,6 +135,7 @@ class Pipeline {
   struct PendingImage {
     double t;
     cv::Mat gray;
+    cv::Mat right;  // stereo: the cam1 image once paired; empty otherwise
   };
   // A frame's results from the estimator, for the caller's thread to count.
   struct BackEndOutcome {
@@ -129,7 +144,14 @@ class Pipeline {
     std::vector<std::string> log;
   };
   std::vector<FrameReport> drain(bool flush);
+  // Stereo: pairs the oldest waiting image with its right image; false while
+  // that one may still come.
+  bool pairWithRightImage(PendingImage* image, bool flush);
+  // Right images the buffer discarded unpaired go into the drop counters.
+  void countUnpairedRightImages();
   void processImage(const PendingImage& image);
+  // Adds the camera 1 matches of a published frame (stereo with a right image).
+  void addStereoMatches(const PendingImage& image, FeatureFrame* frame);
   // Hands a frame (with the IMU since the last one) to the estimator.
   void submitToBackEnd(FeatureFrame frame, FrameReport report, double front_end_ms, bool write_dynamicity);
   // Runs on the back end's thread.
@@ -151,6 +173,9 @@ class Pipeline {
   RunOutputs* outputs_;
   PipelineOptions options_;
   std::unique_ptr<FeatureTracker> tracker_;
+  std::unique_ptr<StereoMatcher> stereo_;               // stereo with front ends only
+  std::unique_ptr<StereoImageBuffer> right_images_;     // with stereo_
+  bool said_right_image_missing_ = false;
   std::unique_ptr<EventFrontend> events_;
   std::unique_ptr<FeatureDynamicityTracker> feature_dynamicity_;  // back-half path
   std::unique_ptr<Estimator> estimator_;
