@@ -192,6 +192,11 @@ Estimator::Estimator(const Config& config, const EstimatorOptions& options)
   gravity_ = Eigen::Vector3d(0, 0, config.g_norm);
   loadCalibrationFromConfig();
   clearLatestState();
+  if (config.stereo()) {
+    const Eigen::Matrix3d R_bc0 = config.cameras[0].body_T_cam.block<3, 3>(0, 0);
+    const Eigen::Matrix3d R_bc1 = config.cameras[1].body_T_cam.block<3, 3>(0, 0);
+    features_.setStereoGate(R_bc1.transpose() * R_bc0, config.stereo_min_disparity / focalLength());
+  }
 }
 
 Estimator::~Estimator() = default;

@@ -43,6 +43,9 @@ bool FeatureManager::addFrame(int slot, const FeatureFrame& frame, double td) {
     auto it = tracks_.find(o.id);
     if (it == tracks_.end() || it->second.endFrame() != slot) continue;  // no cam0 match in this frame
     TrackObservation& ob = it->second.obs.back();
+    const Eigen::Vector3d ray = R_c1c0_ * ob.pt;
+    if (min_disparity_ > 0 && !(ray.z() > 0 && (ray.head<2>() / ray.z() - Eigen::Vector2d(o.x, o.y)).norm() >= min_disparity_))
+      continue;
     ob.has_right = true;
     ob.pt_right = Eigen::Vector3d(o.x, o.y, 1.0);
   }

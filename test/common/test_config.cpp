@@ -135,7 +135,7 @@ TEST_F(ConfigTest, OutOfRangeValueIsNamed) {
   const std::map<std::string, std::string> bad = {{"event_momentum", "1.5"},  {"num_of_cam", "3"},
                                                   {"dyn_mask_thresh", "-0.1"}, {"acc_n", "0"},
                                                   {"alternating_converge", "0"}, {"max_cnt", "0"},
-                                                  {"lambda_event", "-1"}};
+                                                  {"lambda_event", "-1"}, {"stereo_min_disparity", "-2"}};
   for (const auto& kv : bad) {
     auto keys = validKeys();
     keys[kv.first] = kv.second;

@@ -87,6 +87,9 @@ TEST(Estimator, StereoTracksWithMetricScale) {
   spec.stereo_baseline = 0.12;
   SyntheticSequence seq(spec);
   ASSERT_TRUE(seq.config().stereo());
+  // Every match: with 0.5 px noise on disparities of 4-8 px, a gate on the
+  // measured disparity would keep the matches whose noise made them larger.
+  seq.config().stereo_min_disparity = 0.0;
   Estimator est(seq.config(), deterministic());
   const RunOutput out = run(seq, est, 16.0);
   for (const auto& r : out.resets) ADD_FAILURE() << "reset: " << r;
@@ -107,6 +110,7 @@ TEST(Estimator, StereoTracksWithMetricScale) {
   // One cam1 match in ten 15 px off: the outlier check drops those matches.
   spec.bad_match_every = 10;
   SyntheticSequence bad_seq(spec);
+  bad_seq.config().stereo_min_disparity = 0.0;
   Estimator bad(bad_seq.config(), deterministic());
   const RunOutput bad_out = run(bad_seq, bad, 16.0);
   for (const auto& r : bad_out.resets) ADD_FAILURE() << "reset with bad matches: " << r;
@@ -346,6 +350,14 @@ TEST(FeatureManager, TriangulatesFromTheStereoPairOfOneFrame) {
   fm.triangulate(poses);
   ASSERT_GT(tr.inv_depth, 0.0);
   EXPECT_LT((FeatureManager::worldPoint(tr, poses) - P_w).norm(), 1e-9);
+  // A gate above this match's disparity (0.1 m at 7 m: 0.014) leaves it out.
+  FeatureManager gated(10.0 / 376.0);
+  gated.setStereoGate(Eigen::Matrix3d::Identity(), 0.02);
+  gated.addFrame(0, f, 0.0);
+  EXPECT_FALSE(gated.tracks().at(7).obs[0].has_right);
+  gated.setStereoGate(Eigen::Matrix3d::Identity(), 0.01);
+  gated.addFrame(1, f, 0.0);
+  EXPECT_TRUE(gated.tracks().at(7).obs[1].has_right);
   // Without the cam1 extrinsic one observation cannot be triangulated.
   FeatureManager mono(10.0 / 376.0);
   mono.addFrame(0, f, 0.0);

@@ -10,3 +10,7 @@ if(TARGET e2vins_sim)
     add_dependencies(test_sim_stereo_bag e2vins_sim)
   endif()
 endif()
+# The stereo matcher on rendered pairs (sim core + feature tracker, no ROS).
+if(TARGET e2vins_feature_tracker)
+  e2vins_add_gtest(test_stereo_matcher_sim SOURCES test_stereo_matcher_sim.cpp LIBS e2vins_sim_core e2vins_feature_tracker)
+endif()

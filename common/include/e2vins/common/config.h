@@ -70,6 +70,9 @@ struct Config {
   int max_num_iterations = 8;
   double keyframe_parallax = 10.0; // pixels
   int window_size = 10;
+  // Stereo: cam1 matches with less disparity (pixels) are not used (e2vins
+  // key): a matching bias of 0.02 px is already 0.5 % of depth at 4 px.
+  double stereo_min_disparity = 4.0;
 
   // IMU noise (continuous time)
   double acc_n = 0.1, gyr_n = 0.01, acc_w = 0.001, gyr_w = 1e-4;

@@ -52,6 +52,15 @@ class FeatureManager {
   // min_parallax in normalized units (keyframe_parallax / focal length).
   explicit FeatureManager(double min_parallax) : min_parallax_(min_parallax) {}
 
+  // Stereo: keep a cam1 observation only when its disparity (normalized
+  // units, after rotating the cam0 ray into cam1) is at least min_disparity.
+  // Far points' disparities of a pixel or two carry more matching error than
+  // depth; on our simulator they made the trajectory ~1 % too long.
+  void setStereoGate(const Eigen::Matrix3d& R_c1c0, double min_disparity) {
+    R_c1c0_ = R_c1c0;
+    min_disparity_ = min_disparity;
+  }
+
   // Adds the cam0 observations of frame `slot`, and the cam1 ones (same id)
   // to the cam0 observation they match. Returns true when the
   // previous frame should stay as a keyframe (i.e. marginalize the oldest),
@@ -88,6 +97,8 @@ class FeatureManager {
 
  private:
   double min_parallax_;
+  Eigen::Matrix3d R_c1c0_ = Eigen::Matrix3d::Identity();
+  double min_disparity_ = 0.0;
   std::map<int64_t, FeatureTrack> tracks_;
   int last_tracked_ = 0;
 };
