@@ -195,28 +195,26 @@ std::vector<FrameReport> Pipeline::addImage(double t, const cv::Mat& gray) {
     resetAll("image time jumped back (bag restarted or looped)");
     image_admission_.check(t, &reason);
   }
-  if (gray.type() != CV_8UC1 || gray.cols != config_.image_width || gray.rows != config_.image_height) {
-    ++stats_.dropped["image_wrong_size"];
-    log("image at t=" + std::to_string(t) + " dropped: " + std::to_string(gray.cols) + "x" +
-        std::to_string(gray.rows) + " type " + std::to_string(gray.type()) + ", expected " +
-        std::to_string(config_.image_width) + "x" + std::to_string(config_.image_height) + " mono8");
-    return {};
-  }
+  if (!acceptImageSize(t, gray, "image", "image_wrong_size")) return {};
   if (stats_.first_frame_t < 0) stats_.first_frame_t = t;
   pending_.push_back({t, gray.clone(), cv::Mat()});
   return drain(false);
 }
 
+// A mono8 image of the configured size, else counted under `dropped_key` and logged.
+bool Pipeline::acceptImageSize(double t, const cv::Mat& gray, const char* what, const char* dropped_key) {
+  if (gray.type() == CV_8UC1 && gray.cols == config_.image_width && gray.rows == config_.image_height) return true;
+  ++stats_.dropped[dropped_key];
+  log(std::string(what) + " at t=" + std::to_string(t) + " dropped: " + std::to_string(gray.cols) + "x" +
+      std::to_string(gray.rows) + " type " + std::to_string(gray.type()) + ", expected " +
+      std::to_string(config_.image_width) + "x" + std::to_string(config_.image_height) + " mono8");
+  return false;
+}
+
 std::vector<FrameReport> Pipeline::addRightImage(double t, const cv::Mat& gray) {
   if (!stereo_) throw std::logic_error("Pipeline::addRightImage needs a stereo config and run_front_ends");
   ++stats_.right_images;
-  if (gray.type() != CV_8UC1 || gray.cols != config_.image_width || gray.rows != config_.image_height) {
-    ++stats_.dropped["image1_wrong_size"];
-    log("cam1 image at t=" + std::to_string(t) + " dropped: " + std::to_string(gray.cols) + "x" +
-        std::to_string(gray.rows) + " type " + std::to_string(gray.type()) + ", expected " +
-        std::to_string(config_.image_width) + "x" + std::to_string(config_.image_height) + " mono8");
-    return {};
-  }
+  if (!acceptImageSize(t, gray, "cam1 image", "image1_wrong_size")) return {};
   if (!right_images_->addRight(t, gray.clone())) {
     ++stats_.dropped["image1_out_of_order"];
     return {};

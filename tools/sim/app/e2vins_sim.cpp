@@ -82,22 +82,22 @@ class BagSink : public SequenceSink {
   }
 
   void onFrame(double t, const cv::Mat& image, const cv::Mat& mask, const RenderOutput&) override {
-    const ros::Time stamp = rosTime(stampNs(start_, t));
-    std_msgs::Header header;
-    header.seq = frame_seq_++;
-    header.stamp = stamp;
-    header.frame_id = layout_.frame_id;
-    bag_.write(layout_.image_topic, stamp, cv_bridge::CvImage(header, "bgr8", image).toImageMsg());
+    writeImage(layout_.image_topic, layout_.frame_id, &frame_seq_, t, image);
     files_->writeMask(t, mask);
   }
 
   void onRightFrame(double t, const cv::Mat& image, const RenderOutput&) override {
+    writeImage(layout_.right_image_topic, layout_.right_frame_id, &right_seq_, t, image);
+  }
+
+  void writeImage(const std::string& topic, const std::string& frame_id, uint32_t* seq, double t,
+                  const cv::Mat& image) {
     const ros::Time stamp = rosTime(stampNs(start_, t));
     std_msgs::Header header;
-    header.seq = right_seq_++;
+    header.seq = (*seq)++;
     header.stamp = stamp;
-    header.frame_id = layout_.right_frame_id;
-    bag_.write(layout_.right_image_topic, stamp, cv_bridge::CvImage(header, "bgr8", image).toImageMsg());
+    header.frame_id = frame_id;
+    bag_.write(topic, stamp, cv_bridge::CvImage(header, "bgr8", image).toImageMsg());
   }
 
   void onEvents(double t_end, const std::vector<Event>& events) override {

@@ -165,6 +165,7 @@ class Pipeline {
   void resetAll(const std::string& reason);
   void countEventBufferDrops(const EventStats& before, const EventStats& after);
   void log(const std::string& line) { log_.push_back(line); }
+  bool acceptImageSize(double t, const cv::Mat& gray, const char* what, const char* dropped_key);
   // Step (b) of the alternating optimization; true: solve the states again.
   bool updateFeatureWeights(const WeightRound& round, std::map<int64_t, FeatureWeightState>* weights);
   std::vector<FeatureWeightRecord> weightRecords(const FeatureFrame& frame) const;
