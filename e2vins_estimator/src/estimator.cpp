@@ -1,5 +1,6 @@
 #include "e2vins/estimator/estimator.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -68,8 +69,16 @@ constexpr int kInitRefineIterations = 30;
 
 // After each solve, features whose mean reprojection error exceeds this
 // (pixels) are dropped from the window (mode off only: with dynamicity
-// weights, large residuals are what the weights judge).
+// weights, large residuals are what the weights judge). The same limit marks
+// a feature as not fitting the solved states for the IMU-vs-vision check.
 constexpr double kOutlierReprojectionPx = 3.0;
+// With a noisier camera the limits are this many times the typical mean
+// error instead: at 2 px pixel noise the typical feature is off by 2.5 px,
+// and a fixed 3 px limit dropped a third of the static features and read
+// the rest as the IMU contradicting vision (resets with a perfect IMU).
+constexpr double kOutlierNoiseMultiple = 2.5;
+// Weight of one frame's median in the slow noise estimate (~1 s at 10 Hz).
+constexpr double kNoiseEstimateRate = 0.1;
 
 // Prior on the biases of the oldest window frame until a marginalization
 // prior carries that information: with little rotation, a tilted gravity and
@@ -262,6 +271,8 @@ void Estimator::reset() {
   frame_count_ = -1;
   initialized_ = false;
   solves_since_init_ = 0;
+  reprojection_noise_px_ = 0.0;
+  have_reprojection_noise_ = false;
   features_.clear();
   weights_.clear();
   prior_.reset();
@@ -411,6 +422,7 @@ EstimatorResult Estimator::processFrame(const FeatureFrame& frame) {
     return res;
   }
   features_.removeBadDepths();
+  updateReprojectionNoise();
   if (config_.dynamicity_mode == DynamicityMode::kOff) removeReprojectionOutliers();
   if (config_.stereo()) removeStereoMismatches();
   res.initialized = true;
@@ -640,14 +652,45 @@ void Estimator::visualCosts(WeightRound* round) {
   }
 }
 
+std::vector<double> Estimator::solvedFeatureErrorsPx() const {
+  std::vector<const double*> poses;
+  for (int k = 0; k <= frame_count_; ++k) poses.push_back(slots_[k].pose);
+  std::vector<double> mean_px;
+  for (const auto& kv : features_.tracks()) {
+    const FeatureTrack& f = kv.second;
+    if (features_.usable(f, windowSize()) && f.inv_depth > 0)
+      mean_px.push_back(meanReprojectionPx(f, poses, extrinsic_, focalLength()));
+  }
+  return mean_px;
+}
+
+double Estimator::misfitLimitPx() const {
+  return std::max(kOutlierReprojectionPx, kOutlierNoiseMultiple * reprojection_noise_px_);
+}
+
+// The median feature error of an accepted solve (moving features are
+// fewer than half) joins the slow estimate.
+void Estimator::updateReprojectionNoise() {
+  std::vector<double> px = solvedFeatureErrorsPx();
+  px.erase(std::remove_if(px.begin(), px.end(), [](double e) { return !(e >= 0); }), px.end());
+  if (px.empty()) return;
+  std::nth_element(px.begin(), px.begin() + px.size() / 2, px.end());
+  const double median = px[px.size() / 2];
+  reprojection_noise_px_ = have_reprojection_noise_
+                               ? (1 - kNoiseEstimateRate) * reprojection_noise_px_ + kNoiseEstimateRate * median
+                               : median;
+  have_reprojection_noise_ = true;
+}
+
 void Estimator::removeReprojectionOutliers() {
   std::vector<const double*> poses;
   for (int k = 0; k <= frame_count_; ++k) poses.push_back(slots_[k].pose);
   auto& tracks = features_.tracks();
+  const double limit_px = misfitLimitPx();
   for (auto it = tracks.begin(); it != tracks.end();) {
     const FeatureTrack& f = it->second;
     const bool judged = features_.usable(f, windowSize()) && f.inv_depth > 0;
-    if (judged && meanReprojectionPx(f, poses, extrinsic_, focalLength()) > kOutlierReprojectionPx)
+    if (judged && meanReprojectionPx(f, poses, extrinsic_, focalLength()) > limit_px)
       it = tracks.erase(it);
     else
       ++it;
@@ -698,15 +741,7 @@ bool Estimator::detectFailure(std::string* reason) const {
   } else {
     // Slower divergence (an accelerometer glitch the states follow without
     // jumping): the features of the solve no longer fit the solved states.
-    std::vector<const double*> poses;
-    for (int k = 0; k <= frame_count_; ++k) poses.push_back(slots_[k].pose);
-    std::vector<double> mean_px;
-    for (const auto& kv : features_.tracks()) {
-      const FeatureTrack& f = kv.second;
-      if (features_.usable(f, windowSize()) && f.inv_depth > 0)
-        mean_px.push_back(meanReprojectionPx(f, poses, extrinsic_, focalLength()));
-    }
-    return imuContradictsVision(imuVisionAgreement(mean_px), reason);
+    return imuContradictsVision(imuVisionAgreement(solvedFeatureErrorsPx(), misfitLimitPx()), reason);
   }
   *reason = buf;
   return true;

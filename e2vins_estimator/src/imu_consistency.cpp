@@ -10,9 +10,6 @@ namespace e2vins {
 
 namespace {
 
-// A feature this far off its observations (mean, pixels) does not fit the
-// solved states (the estimator's outlier limit in mode off).
-constexpr double kMisfitPx = 3.0;
 // Share of misfit features above which vision contradicts the states.
 // Measured (simulator, 10 Hz solves): clean level-none 60 s runs at most
 // 0.02; level-high runs at most 0.15 (a car close to a 752x480 camera, mode
@@ -42,13 +39,14 @@ double meanReprojectionPx(const FeatureTrack& track, const std::vector<const dou
   return n > 0 ? sum / n : -1.0;
 }
 
-ImuVisionAgreement imuVisionAgreement(const std::vector<double>& mean_px) {
+ImuVisionAgreement imuVisionAgreement(const std::vector<double>& mean_px, double misfit_px) {
   ImuVisionAgreement a;
+  a.misfit_px = misfit_px;
   int misfit = 0;
   for (const double px : mean_px) {
     if (!(px >= 0)) continue;
     ++a.features;
-    misfit += px > kMisfitPx;
+    misfit += px > misfit_px;
   }
   if (a.features > 0) a.misfit_share = static_cast<double>(misfit) / a.features;
   return a;
@@ -59,7 +57,7 @@ bool imuContradictsVision(const ImuVisionAgreement& a, std::string* reason) {
   char buf[160];
   std::snprintf(buf, sizeof(buf),
                 "IMU contradicts vision (%.0f %% of the features off by > %.0f px, limit %.0f %%)",
-                100.0 * a.misfit_share, kMisfitPx, 100.0 * kMaxMisfitShare);
+                100.0 * a.misfit_share, a.misfit_px, 100.0 * kMaxMisfitShare);
   *reason = buf;
   return true;
 }

@@ -120,6 +120,27 @@ TEST(Estimator, StereoTracksWithMetricScale) {
   EXPECT_LT(bad_rmse, mono_rmse);
 }
 
+// A noisy camera (2 px) is not a failure: the outlier and misfit limits grow
+// with the measured reprojection noise. With fixed 3 px limits this run reset
+// on "IMU contradicts vision" (27 % of the features off by > 3 px).
+TEST(Estimator, NoisyCameraDoesNotResetTheEstimator) {
+  for (unsigned seed : {101u, 102u, 103u}) {
+    SequenceSpec spec;
+    spec.pixel_sigma_px = 2.0;
+    spec.imu_noise = false;  // the IMU cannot be what is wrong
+    spec.seed = seed;
+    SyntheticSequence seq(spec);
+    Estimator est(seq.config(), deterministic());
+    const RunOutput out = run(seq, est, 16.0);
+    for (const auto& r : out.resets) ADD_FAILURE() << "seed " << seed << ": reset: " << r;
+    ASSERT_GT(out.est_p.size(), 120u);
+    const double rmse = e2vins_test::alignedRmse(out.est_p, out.gt_p);
+    std::printf("2 px noise, seed %u: ATE RMSE %.4f m (%.3f %% of path), %zu resets\n", seed, rmse,
+                100 * rmse / out.path_length, out.resets.size());
+    EXPECT_LT(rmse, 0.005 * out.path_length);
+  }
+}
+
 TEST(Estimator, NoiseFreeSequenceIsRecoveredExactly) {
   SequenceSpec spec;
   spec.imu_noise = false;

@@ -73,25 +73,35 @@ TEST(ImuConsistency, TrackWithoutEvaluableObservationsIsNegative) {
 }
 
 TEST(ImuConsistency, MisfitShareCountsFeaturesOffByMoreThanThreePixels) {
-  const ImuVisionAgreement a = imuVisionAgreement({0.2, 0.5, 2.9, 3.1, 8.0, -1.0});
+  const ImuVisionAgreement a = imuVisionAgreement({0.2, 0.5, 2.9, 3.1, 8.0, -1.0}, 3.0);
   EXPECT_EQ(a.features, 5);  // the negative one is skipped
   EXPECT_DOUBLE_EQ(a.misfit_share, 2.0 / 5.0);
+}
+
+TEST(ImuConsistency, MisfitLimitIsTheOneGiven) {
+  // A noisier camera raises the limit (the estimator passes 2.5x its noise).
+  const ImuVisionAgreement a = imuVisionAgreement({0.2, 0.5, 2.9, 3.1, 8.0, -1.0}, 6.0);
+  EXPECT_DOUBLE_EQ(a.misfit_share, 1.0 / 5.0);
+  std::string reason;
+  std::vector<double> px(100, 7.0);
+  EXPECT_TRUE(imuContradictsVision(imuVisionAgreement(px, 6.0), &reason));
+  EXPECT_NE(reason.find("> 6 px"), std::string::npos) << reason;
 }
 
 TEST(ImuConsistency, DecidesOnTheShareWithEnoughFeatures) {
   std::string reason;
   // All of 100 features fitting: consistent.
-  EXPECT_FALSE(imuContradictsVision(imuVisionAgreement(std::vector<double>(100, 0.5)), &reason));
+  EXPECT_FALSE(imuContradictsVision(imuVisionAgreement(std::vector<double>(100, 0.5), 3.0), &reason));
   EXPECT_TRUE(reason.empty());
   // Most of them off by 10 px: contradiction, with a one-line reason.
   std::vector<double> px(100, 10.0);
   for (int i = 0; i < 10; ++i) px[i] = 0.5;
-  EXPECT_TRUE(imuContradictsVision(imuVisionAgreement(px), &reason));
+  EXPECT_TRUE(imuContradictsVision(imuVisionAgreement(px, 3.0), &reason));
   EXPECT_NE(reason.find("IMU contradicts vision (90 %"), std::string::npos) << reason;
   EXPECT_EQ(reason.find('\n'), std::string::npos);
   // The same share over a handful of features says too little.
   reason.clear();
-  EXPECT_FALSE(imuContradictsVision(imuVisionAgreement({10.0, 10.0, 10.0, 0.5}), &reason));
+  EXPECT_FALSE(imuContradictsVision(imuVisionAgreement({10.0, 10.0, 10.0, 0.5}, 3.0), &reason));
 }
 
 }  // namespace

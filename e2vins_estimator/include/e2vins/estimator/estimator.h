@@ -143,6 +143,10 @@ class Estimator {
   double focalLength() const;
   void visualCosts(WeightRound* round);
   bool detectFailure(std::string* reason) const;
+  // Mean reprojection error (px) of every feature in the solve, at the solved states.
+  std::vector<double> solvedFeatureErrorsPx() const;
+  double misfitLimitPx() const;
+  void updateReprojectionNoise();
   void removeReprojectionOutliers();
   void removeStereoMismatches();
   void slideWindow(bool marginalize_oldest);
@@ -173,6 +177,10 @@ class Estimator {
   bool initialized_ = false;
   bool dynamicity_may_veto_ = true;  // of the newest frame
   int solves_since_init_ = 0;
+  // Slow estimate of the typical mean reprojection error (px) of the solved
+  // features: the outlier and misfit limits grow with the camera's noise.
+  double reprojection_noise_px_ = 0.0;
+  bool have_reprojection_noise_ = false;
   bool last_keyframe_ = true;
   FeatureManager features_;
   std::map<int64_t, FeatureWeightState> weights_;

@@ -23,13 +23,15 @@ double meanReprojectionPx(const FeatureTrack& track, const std::vector<const dou
 
 struct ImuVisionAgreement {
   int features = 0;           // features with a reprojection error
-  double misfit_share = 0.0;  // share of them off by more than the misfit limit
+  double misfit_px = 0.0;     // the misfit limit used
+  double misfit_share = 0.0;  // share of them off by more than misfit_px
 };
 
-// From the features' mean reprojection errors (negative ones are skipped).
+// From the features' mean reprojection errors (negative ones are skipped)
+// and the misfit limit in pixels (the estimator's outlier limit).
 // Unweighted on purpose: residual-based dynamicity weights take the features
 // an IMU fault throws off for moving ones, which would hide the fault.
-ImuVisionAgreement imuVisionAgreement(const std::vector<double>& mean_px);
+ImuVisionAgreement imuVisionAgreement(const std::vector<double>& mean_px, double misfit_px);
 
 // True, with a one-line reason, when the solved states contradict vision
 // far beyond what outliers explain.
