@@ -413,8 +413,9 @@ EstimatorResult Estimator::processFrame(const FeatureFrame& frame) {
   pre_solve_q_ = poseRotation(slots_[frame_count_].pose);
   features_.triangulate(windowPosesForFeatures());
   optimize(&res);
+  const std::map<int64_t, double> errors_px = solvedFeatureErrorsPx();
   std::string reason;
-  if (detectFailure(&reason)) {
+  if (detectFailure(errors_px, &reason)) {
     reset();
     res.initialized = false;
     res.pose_valid = false;
@@ -422,8 +423,8 @@ EstimatorResult Estimator::processFrame(const FeatureFrame& frame) {
     return res;
   }
   features_.removeBadDepths();
-  updateReprojectionNoise();
-  if (config_.dynamicity_mode == DynamicityMode::kOff) removeReprojectionOutliers();
+  updateReprojectionNoise(errors_px);
+  if (config_.dynamicity_mode == DynamicityMode::kOff) removeReprojectionOutliers(errors_px);
   if (config_.stereo()) removeStereoMismatches();
   res.initialized = true;
   res.pose_valid = true;
@@ -652,14 +653,14 @@ void Estimator::visualCosts(WeightRound* round) {
   }
 }
 
-std::vector<double> Estimator::solvedFeatureErrorsPx() const {
+std::map<int64_t, double> Estimator::solvedFeatureErrorsPx() const {
   std::vector<const double*> poses;
   for (int k = 0; k <= frame_count_; ++k) poses.push_back(slots_[k].pose);
-  std::vector<double> mean_px;
+  std::map<int64_t, double> mean_px;
   for (const auto& kv : features_.tracks()) {
     const FeatureTrack& f = kv.second;
     if (features_.usable(f, windowSize()) && f.inv_depth > 0)
-      mean_px.push_back(meanReprojectionPx(f, poses, extrinsic_, focalLength()));
+      mean_px[kv.first] = meanReprojectionPx(f, poses, extrinsic_, focalLength());
   }
   return mean_px;
 }
@@ -668,11 +669,12 @@ double Estimator::misfitLimitPx() const {
   return std::max(kOutlierReprojectionPx, kOutlierNoiseMultiple * reprojection_noise_px_);
 }
 
-// The median feature error of an accepted solve (moving features are
+// The median error of the features an accepted solve keeps (moving ones are
 // fewer than half) joins the slow estimate.
-void Estimator::updateReprojectionNoise() {
-  std::vector<double> px = solvedFeatureErrorsPx();
-  px.erase(std::remove_if(px.begin(), px.end(), [](double e) { return !(e >= 0); }), px.end());
+void Estimator::updateReprojectionNoise(const std::map<int64_t, double>& errors_px) {
+  std::vector<double> px;
+  for (const auto& kv : errors_px)
+    if (kv.second >= 0 && features_.tracks().count(kv.first)) px.push_back(kv.second);
   if (px.empty()) return;
   std::nth_element(px.begin(), px.begin() + px.size() / 2, px.end());
   const double median = px[px.size() / 2];
@@ -682,19 +684,10 @@ void Estimator::updateReprojectionNoise() {
   have_reprojection_noise_ = true;
 }
 
-void Estimator::removeReprojectionOutliers() {
-  std::vector<const double*> poses;
-  for (int k = 0; k <= frame_count_; ++k) poses.push_back(slots_[k].pose);
-  auto& tracks = features_.tracks();
+void Estimator::removeReprojectionOutliers(const std::map<int64_t, double>& errors_px) {
   const double limit_px = misfitLimitPx();
-  for (auto it = tracks.begin(); it != tracks.end();) {
-    const FeatureTrack& f = it->second;
-    const bool judged = features_.usable(f, windowSize()) && f.inv_depth > 0;
-    if (judged && meanReprojectionPx(f, poses, extrinsic_, focalLength()) > limit_px)
-      it = tracks.erase(it);
-    else
-      ++it;
-  }
+  for (const auto& kv : errors_px)
+    if (kv.second > limit_px) features_.tracks().erase(kv.first);
 }
 
 // A cam1 match that does not fit the solved states is a matching error (in
@@ -717,7 +710,7 @@ void Estimator::removeStereoMismatches() {
   }
 }
 
-bool Estimator::detectFailure(std::string* reason) const {
+bool Estimator::detectFailure(const std::map<int64_t, double>& errors_px, std::string* reason) const {
   const Slot& s = slots_[frame_count_];
   const Eigen::Map<const Eigen::Vector3d> ba(s.speedbias + 3), bg(s.speedbias + 6);
   char buf[160];
@@ -741,7 +734,9 @@ bool Estimator::detectFailure(std::string* reason) const {
   } else {
     // Slower divergence (an accelerometer glitch the states follow without
     // jumping): the features of the solve no longer fit the solved states.
-    return imuContradictsVision(imuVisionAgreement(solvedFeatureErrorsPx(), misfitLimitPx()), reason);
+    std::vector<double> px;
+    for (const auto& kv : errors_px) px.push_back(kv.second);
+    return imuContradictsVision(imuVisionAgreement(px, misfitLimitPx()), reason);
   }
   *reason = buf;
   return true;

@@ -142,12 +142,14 @@ class Estimator {
   void propagateLatest(const ImuSample& sample);
   double focalLength() const;
   void visualCosts(WeightRound* round);
-  bool detectFailure(std::string* reason) const;
-  // Mean reprojection error (px) of every feature in the solve, at the solved states.
-  std::vector<double> solvedFeatureErrorsPx() const;
+  // Mean reprojection error (px) of every feature in the solve, at the
+  // solved states, by id (negative: could not be evaluated). One computation
+  // per solve serves the failure check, the noise estimate and the outliers.
+  std::map<int64_t, double> solvedFeatureErrorsPx() const;
+  bool detectFailure(const std::map<int64_t, double>& errors_px, std::string* reason) const;
   double misfitLimitPx() const;
-  void updateReprojectionNoise();
-  void removeReprojectionOutliers();
+  void updateReprojectionNoise(const std::map<int64_t, double>& errors_px);
+  void removeReprojectionOutliers(const std::map<int64_t, double>& errors_px);
   void removeStereoMismatches();
   void slideWindow(bool marginalize_oldest);
   void shiftSlots(int from);
