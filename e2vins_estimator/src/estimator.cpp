@@ -271,8 +271,7 @@ void Estimator::reset() {
   frame_count_ = -1;
   initialized_ = false;
   solves_since_init_ = 0;
-  reprojection_noise_px_ = 0.0;
-  have_reprojection_noise_ = false;
+  reprojection_noise_px_ = -1.0;
   features_.clear();
   weights_.clear();
   prior_.reset();
@@ -678,10 +677,9 @@ void Estimator::updateReprojectionNoise(const std::map<int64_t, double>& errors_
   if (px.empty()) return;
   std::nth_element(px.begin(), px.begin() + px.size() / 2, px.end());
   const double median = px[px.size() / 2];
-  reprojection_noise_px_ = have_reprojection_noise_
-                               ? (1 - kNoiseEstimateRate) * reprojection_noise_px_ + kNoiseEstimateRate * median
-                               : median;
-  have_reprojection_noise_ = true;
+  reprojection_noise_px_ = reprojection_noise_px_ < 0
+                               ? median
+                               : (1 - kNoiseEstimateRate) * reprojection_noise_px_ + kNoiseEstimateRate * median;
 }
 
 void Estimator::removeReprojectionOutliers(const std::map<int64_t, double>& errors_px) {

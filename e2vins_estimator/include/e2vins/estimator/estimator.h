@@ -180,9 +180,9 @@ class Estimator {
   bool dynamicity_may_veto_ = true;  // of the newest frame
   int solves_since_init_ = 0;
   // Slow estimate of the typical mean reprojection error (px) of the solved
-  // features: the outlier and misfit limits grow with the camera's noise.
-  double reprojection_noise_px_ = 0.0;
-  bool have_reprojection_noise_ = false;
+  // features (negative: none yet): the outlier and misfit limits grow with
+  // the camera's noise.
+  double reprojection_noise_px_ = -1.0;
   bool last_keyframe_ = true;
   FeatureManager features_;
   std::map<int64_t, FeatureWeightState> weights_;
