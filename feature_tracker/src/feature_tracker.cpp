@@ -283,7 +283,7 @@ void FeatureTracker::seedNewCorners(const cv::Mat& gray, const cv::Mat* dynamici
   for (const cv::Point2f& c : corners_) {
     cv::Point2d xy;
     if (!insideImage(c, width_, height_) || !undistort(c, &xy)) continue;
-    tracks->push_back(Track{next_id_++, 1, c, c, xy, xy, xy});
+    tracks->push_back(Track{next_id_++, 1, c, c, xy, xy, xy, nullptr, Eigen::Matrix2f::Identity()});
   }
 }
 

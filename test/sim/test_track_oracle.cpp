@@ -1,0 +1,94 @@
+// The estimator fed ground-truth tracks (tools/track_oracle) on the
+// simulator, against the true trajectory: with exact tracks and an exact
+// IMU nothing but the estimator's own error is left, so it must be exact;
+// with the simulated IMU noise what is left is the IMU-limited accuracy.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+#include <Eigen/Geometry>
+
+#include "track_oracle_run.h"
+
+namespace e2vins {
+namespace sim {
+namespace {
+
+struct Accuracy {
+  double ate = 0.0;          // m, RMSE after the best rigid alignment (yaw and translation are free in VIO)
+  double scale_error = 0.0;  // estimated path length over the true one, minus 1
+  double path = 0.0;         // m
+};
+
+Accuracy accuracyOf(const TrackOracleResult& r) {
+  const long n = static_cast<long>(r.estimated.size());
+  Eigen::Matrix3Xd est(3, n), truth(3, n);
+  for (long i = 0; i < n; ++i) {
+    est.col(i) = r.estimated[i];
+    truth.col(i) = r.truth[i];
+  }
+  Accuracy a;
+  const Eigen::Matrix4d rigid = Eigen::umeyama(est, truth, false);
+  const Eigen::Matrix4d similar = Eigen::umeyama(est, truth, true);
+  a.scale_error = 1.0 / std::cbrt(similar.block<3, 3>(0, 0).determinant()) - 1.0;
+  double sum = 0.0;
+  for (long i = 0; i < n; ++i) {
+    const Eigen::Vector3d aligned = rigid.block<3, 3>(0, 0) * est.col(i) + rigid.block<3, 1>(0, 3);
+    sum += (aligned - truth.col(i)).squaredNorm();
+    if (i > 0) a.path += (truth.col(i) - truth.col(i - 1)).norm();
+  }
+  a.ate = std::sqrt(sum / n);
+  return a;
+}
+
+TrackOracleResult runOracle(bool imu_noise_free, const std::string& name) {
+  SimOptions sim;
+  sim.layout = LayoutKind::kEcmd;
+  sim.level = DynamicLevel::kNone;
+  sim.seed = 1;
+  sim.duration = 20.0;
+  sim.threads = 2;
+  sim.imu_noise_free = imu_noise_free;
+  sim.out_dir = (std::filesystem::temp_directory_path() / ("e2vins_test_track_oracle_" + name)).string();
+  TrackOracleOptions options;
+  options.truth_tracks = true;
+  const TrackOracleResult result = runTrackOracle(sim, options);
+  std::filesystem::remove_all(sim.out_dir);
+  return result;
+}
+
+void report(const char* what, const TrackOracleResult& r, const Accuracy& a) {
+  std::printf("%s: ATE %.4f m over %.0f m, scale %+.3f %%, %zu observations without a true point dropped\n", what,
+              a.ate, a.path, 100 * a.scale_error, r.observations_dropped);
+}
+
+TEST(TrackOracle, TruthTracksAndExactImuGiveTheExactTrajectory) {
+  const TrackOracleResult r = runOracle(true, "exact_imu");
+  ASSERT_TRUE(r.initialized);
+  EXPECT_EQ(r.resets, 0u);
+  ASSERT_GT(r.estimated.size(), 150u);
+  const Accuracy a = accuracyOf(r);
+  report("truth tracks, exact IMU", r, a);
+  EXPECT_LT(a.ate, 0.01);  // 2 mm over 60 s measured
+  EXPECT_LT(std::abs(a.scale_error), 0.001);
+}
+
+TEST(TrackOracle, TruthTracksWithImuNoiseStayWithinOnePercent) {
+  const TrackOracleResult r = runOracle(false, "noisy_imu");
+  ASSERT_TRUE(r.initialized);
+  EXPECT_EQ(r.resets, 0u);
+  ASSERT_GT(r.estimated.size(), 150u);
+  const Accuracy a = accuracyOf(r);
+  report("truth tracks, simulated IMU noise", r, a);
+  // Monocular scale comes from the IMU alone here; on the simulator's street
+  // motion it is off by up to about 1 % over 20-60 s (README, Status).
+  EXPECT_LT(a.ate, 0.01 * a.path);
+  EXPECT_LT(std::abs(a.scale_error), 0.02);
+}
+
+}  // namespace
+}  // namespace sim
+}  // namespace e2vins
