@@ -3,7 +3,8 @@
 // would see them) or the true projections of the tracked points (--tracks
 // truth, optionally --pixel-noise PX of independent noise), without a bag.
 // --out DIR gets groundtruth.txt, config/ and trajectory_tum.txt, ready for
-// tools/evaluate DIR. Mode off only (no events are simulated).
+// tools/evaluate DIR. --start S leaves out the first S seconds (another
+// sample of the same sequence). Mode off only (no events are simulated).
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
@@ -17,7 +18,7 @@ namespace {
 using namespace e2vins::sim;
 
 const char* kUsage =
-    "usage: e2vins_track_oracle [--tracks klt|truth] [--pixel-noise PX] [--noise-seed N] <e2vins_sim options>";
+    "usage: e2vins_track_oracle [--tracks klt|truth] [--pixel-noise PX] [--noise-seed N] [--start S] <e2vins_sim options>";
 
 // Takes this tool's own options out of argv; the rest are the simulator's.
 bool parseOracleOptions(int argc, char** argv, TrackOracleOptions* o, std::vector<const char*>* rest,
@@ -25,7 +26,7 @@ bool parseOracleOptions(int argc, char** argv, TrackOracleOptions* o, std::vecto
   rest->push_back(argv[0]);
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
-    if (arg != "--tracks" && arg != "--pixel-noise" && arg != "--noise-seed") {
+    if (arg != "--tracks" && arg != "--pixel-noise" && arg != "--noise-seed" && arg != "--start") {
       rest->push_back(argv[i]);
       continue;
     }
@@ -45,6 +46,12 @@ bool parseOracleOptions(int argc, char** argv, TrackOracleOptions* o, std::vecto
       o->pixel_noise = std::strtod(value.c_str(), &end);
       if (end == value.c_str() || *end != '\0' || !(o->pixel_noise >= 0.0)) {
         *error = "--pixel-noise must be a number >= 0 (px), not '" + value + "'";
+        return false;
+      }
+    } else if (arg == "--start") {
+      o->start_s = std::strtod(value.c_str(), &end);
+      if (end == value.c_str() || *end != '\0' || !(o->start_s >= 0.0)) {
+        *error = "--start must be a number >= 0 (s into the sequence), not '" + value + "'";
         return false;
       }
     } else {
@@ -80,6 +87,11 @@ int run(int argc, char** argv) {
     std::printf("%s\n\nSimulator options (--stereo and the event options do not apply):\n%s\n", kUsage,
                 simHelp().c_str());
     return 0;
+  }
+  if (options.start_s >= sim.duration) {
+    std::fprintf(stderr, "e2vins_track_oracle: --start %.3f is not before the end of the sequence (--duration %.3f)\n",
+                 options.start_s, sim.duration);
+    return 2;
   }
   if (sim.stereo) {
     std::fprintf(stderr, "e2vins_track_oracle: --stereo is not supported (mono tracks only)\n");

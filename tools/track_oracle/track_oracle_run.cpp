@@ -20,16 +20,19 @@ class OracleSink : public SequenceSink {
              OracleTracks* oracle, TrackOracleResult* result)
       : gen_(gen), start_(static_cast<double>(gen.options().start_time)), files_(files), pipeline_(pipeline),
         tracker_(config, 0), oracle_(oracle), result_(result) {}
+  double first_t = 0.0;  // sequence time of the first IMU sample and frame given
 
   void onImu(const ImuSample& sample, const BodyState& truth, const Eigen::Vector3d& acc_bias,
              const Eigen::Vector3d& gyr_bias) override {
     files_->writeImu(truth, acc_bias, gyr_bias);
+    if (sample.t < first_t) return;
     ImuSample stamped = sample;
     stamped.t += start_;
     pipeline_->addImu(stamped);
   }
   void onEvents(double, const std::vector<Event>&) override {}
   void onFrame(double t, const cv::Mat& image, const cv::Mat&, const RenderOutput& rendered) override {
+    if (t < first_t) return;
     FeatureFrame frame = tracker_.track(start_ + t, toGrayscale("bgr8", image));
     // Every tracked frame, so that the truth velocities span one frame.
     if (oracle_) oracle_->apply(gen_.trajectory().at(t), rendered, &frame);
@@ -72,6 +75,7 @@ TrackOracleResult runTrackOracle(SimOptions sim, const TrackOracleOptions& optio
   OracleTracks oracle(*gen.camera(), gen.layout().body_T_cam, options.pixel_noise, options.noise_seed);
   TrackOracleResult result;
   OracleSink sink(gen, config, &files, &pipeline, options.truth_tracks ? &oracle : nullptr, &result);
+  sink.first_t = options.start_s;
   gen.run(&sink, progress);
   for (const FrameReport& report : pipeline.finish()) sink.record(report);
   files.close();

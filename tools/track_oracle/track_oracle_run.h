@@ -19,6 +19,10 @@ struct TrackOracleOptions {
   bool truth_tracks = true;
   double pixel_noise = 0.0;  // px, truth tracks only
   uint64_t noise_seed = 1;
+  // s into the sequence where the run starts (earlier IMU and frames are
+  // not given): a start one frame later finds other corners, a run is one
+  // sample (README, Status).
+  double start_s = 0.0;
 };
 
 struct TrackOracleResult {
