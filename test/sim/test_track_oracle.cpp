@@ -60,29 +60,28 @@ TrackOracleResult runOracle(bool imu_noise_free, const std::string& name) {
   return result;
 }
 
-void report(const char* what, const TrackOracleResult& r, const Accuracy& a) {
-  std::printf("%s: ATE %.4f m over %.0f m, scale %+.3f %%, %zu observations without a true point dropped\n", what,
-              a.ate, a.path, 100 * a.scale_error, r.observations_dropped);
-}
-
-TEST(TrackOracle, TruthTracksAndExactImuGiveTheExactTrajectory) {
-  const TrackOracleResult r = runOracle(true, "exact_imu");
+// Runs the oracle on truth tracks, checks that the run went through and
+// measures it.
+void runAndMeasure(bool imu_noise_free, const char* what, Accuracy* a) {
+  const TrackOracleResult r = runOracle(imu_noise_free, imu_noise_free ? "exact_imu" : "noisy_imu");
   ASSERT_TRUE(r.initialized);
   EXPECT_EQ(r.resets, 0u);
   ASSERT_GT(r.estimated.size(), 150u);
-  const Accuracy a = accuracyOf(r);
-  report("truth tracks, exact IMU", r, a);
-  EXPECT_LT(a.ate, 0.01);  // 2 mm over 60 s measured
+  *a = accuracyOf(r);
+  std::printf("%s: ATE %.4f m over %.0f m, scale %+.3f %%, %zu observations without a true point dropped\n", what,
+              a->ate, a->path, 100 * a->scale_error, r.observations_dropped);
+}
+
+TEST(TrackOracle, TruthTracksAndExactImuGiveTheExactTrajectory) {
+  Accuracy a;
+  ASSERT_NO_FATAL_FAILURE(runAndMeasure(true, "truth tracks, exact IMU", &a));
+  EXPECT_LT(a.ate, 0.01);  // 2 mm measured
   EXPECT_LT(std::abs(a.scale_error), 0.001);
 }
 
 TEST(TrackOracle, TruthTracksWithImuNoiseStayWithinOnePercent) {
-  const TrackOracleResult r = runOracle(false, "noisy_imu");
-  ASSERT_TRUE(r.initialized);
-  EXPECT_EQ(r.resets, 0u);
-  ASSERT_GT(r.estimated.size(), 150u);
-  const Accuracy a = accuracyOf(r);
-  report("truth tracks, simulated IMU noise", r, a);
+  Accuracy a;
+  ASSERT_NO_FATAL_FAILURE(runAndMeasure(false, "truth tracks, simulated IMU noise", &a));
   // Monocular scale comes from the IMU alone here; on the simulator's street
   // motion it is off by up to about 1 % over 20-60 s (README, Status).
   EXPECT_LT(a.ate, 0.01 * a.path);
