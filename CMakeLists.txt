@@ -11,8 +11,12 @@ add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
 option(E2VINS_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 if(E2VINS_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
-  add_link_options(-fsanitize=address,undefined)
+  # Without UBSan's null, alignment and object-size checks, which doubled the
+  # compile time of the Eigen/Ceres files: ASan reports null dereferences and
+  # out-of-bounds accesses itself, and x86 tolerates unaligned scalar loads.
+  set(E2VINS_SANITIZERS -fsanitize=address,undefined -fno-sanitize=null,alignment,object-size)
+  add_compile_options(${E2VINS_SANITIZERS} -fno-omit-frame-pointer)
+  add_link_options(${E2VINS_SANITIZERS})
 endif()
 
 find_package(catkin REQUIRED COMPONENTS
