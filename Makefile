@@ -41,7 +41,7 @@ deps:
 build: deps
 	@cmake -S $(REPO) -B $(BUILD_DIR) $(CMAKE_FLAGS) >$(BUILD_DIR).configure.log 2>&1 \
 	  || { cat $(BUILD_DIR).configure.log; exit 1; }
-	@cmake --build $(BUILD_DIR) -j$(JOBS) 2>&1 | sed -E '/^\[ *[0-9]+%\] (Building|Linking|Built)/d'
+	@cmake --build $(BUILD_DIR) -j$(JOBS) 2>&1 | sed -E '/^\[ *[0-9]+%\] (Building|Linking|Built)/d; /^g?make\[[0-9]+\]: (Entering|Leaving) directory/d'
 	@echo "build: ok (source $(BUILD_DIR)/devel/setup.bash to use rosrun/roslaunch)"
 
 # Every unit and integration test, then one summary line of counts.
