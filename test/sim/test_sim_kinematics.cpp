@@ -7,6 +7,7 @@
 #include "e2vins/sim/imu_synth.h"
 #include "e2vins/sim/layout.h"
 #include "e2vins/sim/options.h"
+#include "e2vins/sim/scenario.h"
 #include "e2vins/sim/scene.h"
 #include "e2vins/sim/trajectory.h"
 
@@ -86,6 +87,72 @@ TEST_P(KinematicsTest, NoiseFreeImuIntegratesToGroundTruthWithin2cm) {
   EXPECT_GT((end.p - start.p).norm(), 15.0);  // it did travel
 }
 
+// The junction's standstill is a time warp: derivatives stay exact through
+// the brake, the wait and the start, and the body is at rest while it waits.
+TEST_P(KinematicsTest, StandstillKeepsDerivativesExactAndTheBodyAtRest) {
+  const Layout layout = makeLayout(GetParam());
+  TimeWarp warp;
+  warp.t_stop = 4.0;
+  warp.wait = 6.0;
+  warp.ramp = 2.0;
+  const Trajectory traj(MotionKind::kStreet, layout.body_nominal, 5, warp);
+  const double h = 1e-5;
+  for (double t : {1.0, 2.0, 2.7, 3.5, 3.99, 4.0, 6.0, 9.99, 10.0, 10.01, 11.0, 11.9, 12.0, 14.0}) {
+    const BodyState s = traj.at(t), sp = traj.at(t + h), sm = traj.at(t - h);
+    EXPECT_LT(((sp.p - sm.p) / (2 * h) - s.v).norm(), 1e-6) << "t = " << t;
+    EXPECT_LT(((sp.v - sm.v) / (2 * h) - s.a).norm(), 1e-4) << "t = " << t;
+    const Eigen::AngleAxisd d(s.q.conjugate() * sp.q);
+    const Eigen::AngleAxisd d0(sm.q.conjugate() * s.q);
+    const Eigen::Vector3d w = 0.5 * (d.angle() * d.axis() + d0.angle() * d0.axis()) / h;
+    EXPECT_LT((w - s.omega).norm(), 1e-5) << "t = " << t;
+  }
+  for (double t = 4.0; t <= 10.0; t += 0.25) {
+    const BodyState s = traj.at(t);
+    EXPECT_EQ(s.v.norm(), 0.0) << "t = " << t;
+    EXPECT_EQ(s.a.norm(), 0.0) << "t = " << t;
+    EXPECT_EQ(s.omega.norm(), 0.0) << "t = " << t;
+    EXPECT_LT((s.p - traj.at(4.0).p).norm(), 1e-12);
+  }
+  // Before the brake and after the start it is the base trajectory, shifted in time.
+  const Trajectory base(MotionKind::kStreet, layout.body_nominal, 5);
+  EXPECT_LT((traj.at(1.5).p - base.at(1.5).p).norm(), 1e-12);
+  EXPECT_LT((traj.at(15.0).p - base.at(15.0 - 6.0 - 2.0).p).norm(), 1e-9);
+  // Braking stays a car's: a few m/s^2 at most.
+  double max_acc = 0.0;
+  for (double t = 1.5; t < 12.5; t += 0.01) max_acc = std::max(max_acc, traj.at(t).a.norm());
+  EXPECT_LT(max_acc, 6.0);
+}
+
+// A noise-free IMU integrated through the whole stop lands on the truth.
+TEST_P(KinematicsTest, NoiseFreeImuIntegratesThroughTheStandstill) {
+  const Layout layout = makeLayout(GetParam());
+  const TimeWarp warp = scenarioWarp(Scenario::kJunctionStop, 1003, 40.0);
+  ASSERT_TRUE(warp.active());
+  const Trajectory traj(MotionKind::kStreet, layout.body_nominal, 1003, warp);
+  ImuNoise noise;
+  ImuSynthesizer imu(noise, 3, /*noise_free=*/true);
+  const double dt = 1.0 / noise.rate, t0 = warp.t_stop - warp.ramp - 0.5;
+  const int steps = static_cast<int>(std::lround((warp.wait + 2 * warp.ramp + 1.0) / dt));
+  const Eigen::Vector3d g(0, 0, -noise.g_norm);
+  const BodyState start = traj.at(t0);
+  Eigen::Vector3d p = start.p, v = start.v;
+  Eigen::Quaterniond q = start.q;
+  ImuSample prev = imu.measure(start);
+  for (int k = 1; k <= steps; ++k) {
+    const ImuSample cur = imu.measure(traj.at(t0 + k * dt));
+    const Eigen::Quaterniond q_next = (q * expQ(0.5 * (prev.gyr + cur.gyr) * dt)).normalized();
+    const Eigen::Vector3d a = 0.5 * (q * prev.acc + q_next * cur.acc) + g;
+    p += v * dt + 0.5 * a * dt * dt;
+    v += a * dt;
+    q = q_next;
+    prev = cur;
+  }
+  const BodyState end = traj.at(t0 + steps * dt);
+  EXPECT_LT((p - end.p).norm(), 0.02);
+  EXPECT_LT((v - end.v).norm(), 0.01);
+  EXPECT_LT(Eigen::AngleAxisd(q.conjugate() * end.q).angle(), 1e-3);
+}
+
 INSTANTIATE_TEST_SUITE_P(Layouts, KinematicsTest, ::testing::Values(LayoutKind::kEcmd, LayoutKind::kViode));
 
 TEST(ImuSynth, WhiteNoiseAndBiasWalkMatchTheFigures) {
@@ -138,6 +205,79 @@ TEST(SpeedProfile, DistanceIsTheExactIntegralAndStopsAreStops) {
   EXPECT_NEAR(p.distance(-1.0), -8.0, 1e-12);
 }
 
+TEST(Scenario, WarpsAreDrawnInTheirRangesAndStreetHasNone) {
+  for (uint64_t seed = 0; seed < 50; ++seed) {
+    EXPECT_FALSE(scenarioWarp(Scenario::kStreet, seed, 40.0).active());
+    EXPECT_FALSE(scenarioWarp(Scenario::kMoversFromStart, seed, 40.0).active());
+    const TimeWarp w = scenarioWarp(Scenario::kJunctionStop, seed, 40.0);
+    ASSERT_TRUE(w.active());
+    EXPECT_GE(w.wait, 5.0);
+    EXPECT_LE(w.wait, 12.0);
+    EXPECT_GE(w.t_stop - w.ramp, 2.0);  // the camera moves first: it can initialize before the stop
+  }
+  Scenario s;
+  EXPECT_TRUE(parseScenario("junction_stop", &s));
+  EXPECT_EQ(s, Scenario::kJunctionStop);
+  EXPECT_FALSE(parseScenario("junction", &s));
+}
+
+// Scenario movers come on top of the level's: a street scene is unchanged,
+// the movers-from-start scene has close crossers in view in the first 3 s,
+// and the junction's traffic crosses 5-8 m ahead of the stopped camera.
+TEST(Scenario, ScenesHaveTheirMovers) {
+  const Layout layout = makeLayout(LayoutKind::kEcmd);
+  const Trajectory street(MotionKind::kStreet, layout.body_nominal, 7);
+  const Scene plain = Scene::build(DynamicLevel::kLow, 7, 30.0, street);
+  const Scene same = Scene::build(DynamicLevel::kLow, 7, 30.0, street, Scenario::kStreet);
+  ASSERT_EQ(plain.agents.size(), same.agents.size());
+  for (size_t k = 0; k < plain.agents.size(); ++k) EXPECT_EQ(plain.agents[k].start, same.agents[k].start);
+
+  const Scene start = Scene::build(DynamicLevel::kLow, 7, 30.0, street, Scenario::kMoversFromStart);
+  int close_early = 0;
+  for (size_t k = plain.agents.size(); k < start.agents.size(); ++k) {
+    const Agent& a = start.agents[k];
+    for (double t = 0.0; t <= 3.0; t += 0.1) {
+      const Eigen::Vector3d rel = a.center(t) - street.at(t).p;
+      if (rel.x() > 4.0 && rel.x() < 20.0 && std::abs(rel.y()) < 4.0) {
+        ++close_early;
+        break;
+      }
+    }
+  }
+  EXPECT_GE(close_early, 3);
+
+  const TimeWarp warp = scenarioWarp(Scenario::kJunctionStop, 7, 30.0);
+  const Trajectory stopping(MotionKind::kStreet, layout.body_nominal, 7, warp);
+  const Scene junction = Scene::build(DynamicLevel::kLow, 7, 30.0, stopping, Scenario::kJunctionStop);
+  const double t_mid = warp.t_stop + 0.5 * warp.wait;
+  const Eigen::Vector3d camera = stopping.at(t_mid).p;
+  int crossing_ahead = 0, buses = 0;
+  for (const Agent& a : junction.agents) {
+    if (a.direction.y() == 0.0) continue;
+    const double ahead = a.center(t_mid).x() - a.half_size.x() - camera.x();
+    for (double t = warp.t_stop; t < warp.resumeTime(); t += 0.1) {
+      if (ahead > 2.0 && ahead < 9.0 && std::abs(a.center(t).y()) < 5.0) {
+        ++crossing_ahead;
+        buses += a.kind == "bus_crossing";
+        break;
+      }
+    }
+    // Nothing crosses the ego lane when the camera drives through.
+    if (a.kind != "pedestrian_crossing" && ahead > 0.0 && ahead < 12.0) {
+      for (double t = warp.resumeTime(); t < 30.0; t += 0.05) {
+        const Eigen::Vector3d rel = a.center(t) - stopping.at(t).p;
+        const bool overlaps = std::abs(rel.x()) < a.half_size.x() + 2.5 && std::abs(rel.y()) < a.half_size.y() + 1.0;
+        EXPECT_FALSE(overlaps) << a.kind << " at t = " << t;
+        if (overlaps) break;
+      }
+    }
+  }
+  EXPECT_GE(crossing_ahead, 4);
+  EXPECT_GE(crossing_ahead, static_cast<int>(warp.wait / 3.0));
+  std::printf("junction seed 7: wait %.1f s, %d vehicles and pedestrians crossing ahead (%d buses)\n", warp.wait,
+              crossing_ahead, buses);
+}
+
 TEST(SimOptions, ParsesTheDocumentedCommandLine) {
   const char* argv[] = {"e2vins_sim", "--layout", "viode", "--level", "mid", "--seed", "7", "--duration", "12.5",
                         "--out", "/tmp/x", "--motion", "rotation", "--imu-noise-free", "--no-events",
@@ -171,6 +311,11 @@ TEST(SimOptions, RejectsBadArgumentsWithOneLineNamingThem) {
       {{"--layout", "ecmd", "--level", "low", "--seed", "1", "--duration", "5"}, "--out"},
       {{"--layout", "ecmd", "--level", "low", "--seed", "1", "--duration", "5", "--out", "d", "--bogus"}, "--bogus"},
       {{"--layout", "ecmd", "--level", "low", "--seed", "1", "--duration", "5", "--out"}, "--out"},
+      {{"--layout", "ecmd", "--level", "low", "--seed", "1", "--duration", "5", "--out", "d", "--scenario", "x"},
+       "--scenario"},
+      {{"--layout", "ecmd", "--level", "low", "--seed", "1", "--duration", "5", "--out", "d", "--scenario",
+        "junction_stop", "--motion", "rotation"},
+       "--scenario"},
   };
   for (const Case& c : cases) {
     std::vector<const char*> argv = {"e2vins_sim"};

@@ -26,7 +26,8 @@ EventSynthesisConfig SimOptions::defaultSimEventConfig() {
 
 std::string simUsage() {
   return "usage: e2vins_sim --layout {ecmd,viode} --level {none,low,mid,high} --seed N --duration SECONDS "
-         "--out DIR [--motion {street,rotation}] [--imu-noise-free] [--no-events] [--threads N] "
+         "--out DIR [--motion {street,rotation}] [--scenario {street,movers_from_start,junction_stop}] "
+         "[--imu-noise-free] [--no-events] [--threads N] "
          "[--event-rate HZ] [--stereo]";
 }
 
@@ -39,7 +40,9 @@ std::string simHelp() {
   return simUsage() + "\n  --stereo  also render cam1: cam0's intrinsics, " + baselines +
          " to cam0's right, its own image noise, on " + ecmd.right_image_topic + " (ecmd) or " +
          viode.right_image_topic + " (viode); the config gets num_of_cam 2, cam1.yaml and body_T_cam1. "
-         "Events and masks stay cam0's.";
+         "Events and masks stay cam0's.\n  --scenario  movers_from_start: close crossing traffic (buses, vans, "
+         "flat-coloured or textured) in the first seconds; junction_stop: that, then the camera brakes and waits "
+         "5-12 s while traffic crosses 5-8 m ahead (street motion only).";
 }
 
 namespace {
@@ -86,8 +89,8 @@ bool parseSimOptions(int argc, const char* const* argv, SimOptions* o, bool* hel
       o->stereo = true;
       continue;
     }
-    static const std::set<std::string> with_value = {"--layout", "--level",   "--seed",    "--duration",
-                                                     "--out",    "--motion",  "--threads", "--event-rate"};
+    static const std::set<std::string> with_value = {"--layout", "--level",   "--seed",    "--duration",  "--out",
+                                                     "--motion", "--threads", "--event-rate", "--scenario"};
     if (!with_value.count(arg)) return fail("unknown argument '" + arg + "' (" + simUsage() + ")");
     if (i + 1 >= argc) return fail(arg + " needs a value");
     const std::string value = argv[++i];
@@ -115,6 +118,10 @@ bool parseSimOptions(int argc, const char* const* argv, SimOptions* o, bool* hel
       } else {
         return fail("--motion must be street or rotation, got '" + value + "'");
       }
+    } else if (arg == "--scenario") {
+      if (!parseScenario(value, &o->scenario)) {
+        return fail("--scenario must be one of " + scenarioNames() + ", got '" + value + "'");
+      }
     } else if (arg == "--threads") {
       double n = 0;
       if (!parseNumber(value, &n) || n < 1 || n > 64 || n != std::floor(n)) {
@@ -131,6 +138,9 @@ bool parseSimOptions(int argc, const char* const* argv, SimOptions* o, bool* hel
   }
   for (const char* required : {"--layout", "--level", "--seed", "--duration", "--out"}) {
     if (!seen.count(required)) return fail(std::string("missing ") + required + " (" + simUsage() + ")");
+  }
+  if (o->scenario != Scenario::kStreet && o->motion != MotionKind::kStreet) {
+    return fail(std::string("--scenario ") + toString(o->scenario) + " needs --motion street");
   }
   o->events_config.seed = static_cast<unsigned>(o->seed * 2 + 1);
   if (o->layout == LayoutKind::kViode) {

@@ -183,6 +183,15 @@ void writeMetaJson(const std::string& out_dir, const SequenceGenerator& g, const
     << "  \"seed\": " << o.seed << ",\n"
     << "  \"duration\": " << num(o.duration) << ",\n"
     << "  \"motion\": " << quoted(o.motion == MotionKind::kStreet ? "street" : "rotation") << ",\n"
+    << "  \"scenario\": " << quoted(toString(o.scenario)) << ",\n"
+    << "  \"standstill\": "
+    << (g.trajectory().warp().active()
+            ? "{\"brake_from\": " + num(g.trajectory().warp().t_stop - g.trajectory().warp().ramp) +
+                  ", \"stopped_from\": " + num(g.trajectory().warp().t_stop) + ", \"moving_again\": " +
+                  num(g.trajectory().warp().resumeTime()) + ", \"cruising_from\": " +
+                  num(g.trajectory().warp().resumeTime() + g.trajectory().warp().ramp) + "}"
+            : std::string("null"))
+    << ",\n"
     << "  \"imu_noise_free\": " << (o.imu_noise_free ? "true" : "false") << ",\n"
     << "  \"events_enabled\": " << (o.events ? "true" : "false") << ",\n"
     << "  \"start_time\": " << o.start_time << ",\n"

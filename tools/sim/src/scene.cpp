@@ -105,6 +105,9 @@ class Builder {
   double uniform(double a, double b) { return std::uniform_real_distribution<double>(a, b)(rng_); }
   bool chance(double p) { return uniform(0.0, 1.0) < p; }
   double egoX(double t) { return trajectory_.at(std::clamp(t, 0.0, duration_)).p.x(); }
+  // Half the time, a flat-coloured mover (its interior barely fires events).
+  int moverTexture() { return chance(0.5) ? kFlatTexture : 4; }
+  static constexpr int kFlatTexture = 5;
 
   // Evenly spread event times with jitter: `rate` per second over the run.
   std::vector<double> times(double rate, double lead) {
@@ -234,7 +237,98 @@ class Builder {
     }
   }
 
+  // A vehicle crossing the street (along y) at x, through y = 0 at t_c.
+  void crossingVehicle(double x, double t_c, double v, const char* kind, const Eigen::Vector3d& half) {
+    Agent a;
+    a.kind = kind;
+    a.half_size = half;  // x: across the ego street, y: along the crossing one
+    a.direction = Eigen::Vector3d(0.0, chance(0.5) ? 1.0 : -1.0, 0.0);
+    a.texture = moverTexture();
+    a.profile = SpeedProfile({{0.0, v}});
+    add(a, t_c, {x, 0.0, half.z()});
+  }
+
+  // Car, van or bus, as x/y/z half extents for a crosser.
+  Eigen::Vector3d crosserSize(const char** kind) {
+    const double pick = uniform(0.0, 1.0);
+    if (pick < 0.35) {
+      *kind = "bus_crossing";
+      return {1.25, uniform(5.0, 6.2), uniform(1.45, 1.7)};
+    }
+    if (pick < 0.6) {
+      *kind = "van_crossing";
+      return {1.0, uniform(2.4, 3.0), uniform(1.0, 1.25)};
+    }
+    *kind = "car_crossing";
+    return {0.9, uniform(1.9, 2.3), uniform(0.7, 0.8)};
+  }
+
+  // Close crossing traffic in the first seconds: the window that
+  // initializes sees it. Each crosser is off the ego lane before the camera
+  // reaches it.
+  void moversFromStart() {
+    const int n = 2 + static_cast<int>(uniform(0.0, 2.99));
+    for (int k = 0; k < n; ++k) {
+      const double t_c = uniform(0.2, 3.5);
+      const char* kind = nullptr;
+      const Eigen::Vector3d half = crosserSize(&kind);
+      crossingVehicle(egoX(t_c) + uniform(10.0, 18.0), t_c, uniform(4.0, 8.0), kind, half);
+    }
+    for (int k = 0; k < 3; ++k) {  // pedestrians crossing close ahead
+      Agent a;
+      a.kind = "pedestrian_crossing";
+      a.half_size = Eigen::Vector3d(0.2, 0.25, 0.87);
+      a.direction = Eigen::Vector3d(0.0, chance(0.5) ? 1.0 : -1.0, 0.0);
+      a.texture = chance(0.5) ? kFlatTexture : 3;
+      a.profile = SpeedProfile({{0.0, uniform(1.0, 1.6)}});
+      const double t_c = uniform(0.0, 3.0);
+      add(a, t_c, {egoX(t_c) + uniform(8.0, 14.0), uniform(-1.0, 1.0), 0.87});
+    }
+  }
+
+  // The camera stops 5-8 m before a crossing street and waits while
+  // vehicles (buses among them) and pedestrians cross; the traffic ends
+  // before it drives on. The crossing street is a gap in the static world.
+  void junction(const TimeWarp& warp) {
+    const double x_stop = trajectory_.at(warp.t_stop).p.x();
+    const double x_c = x_stop + uniform(5.0, 8.0) + 1.25;
+    clearStatic(x_c - 7.0, x_c + 7.0);
+    const double t_begin = warp.t_stop - warp.ramp, t_end = warp.resumeTime() - 1.5;
+    for (double lane : {-1.7, 1.7}) {
+      for (double t = t_begin + uniform(0.0, 1.5); t < t_end;) {
+        const char* kind = nullptr;
+        const Eigen::Vector3d half = crosserSize(&kind);
+        const double v = uniform(4.0, 9.0);
+        crossingVehicle(x_c + lane, t, v, kind, half);
+        t += (2.0 * half.y() + uniform(2.0, 12.0)) / v;
+      }
+    }
+    const int walkers = 2 + static_cast<int>(uniform(0.0, 4.99));
+    for (int k = 0; k < walkers; ++k) {
+      Agent a;
+      a.kind = "pedestrian_crossing";
+      a.half_size = Eigen::Vector3d(0.2, 0.25, uniform(0.8, 0.92));
+      a.direction = Eigen::Vector3d(0.0, chance(0.5) ? 1.0 : -1.0, 0.0);
+      a.texture = chance(0.5) ? kFlatTexture : 3;
+      a.profile = SpeedProfile({{0.0, uniform(1.0, 1.6)}});
+      add(a, uniform(warp.t_stop, t_end), {x_stop + uniform(2.5, 4.5), 0.0, a.half_size.z()});
+    }
+  }
+
  private:
+  // Removes buildings and boxes that overlap [x0, x1] (a side street).
+  void clearStatic(double x0, double x1) {
+    for (auto& side : scene_->buildings) {
+      side.erase(std::remove_if(side.begin(), side.end(),
+                                [&](const Building& b) { return b.x1 > x0 && b.x0 < x1; }),
+                 side.end());
+    }
+    auto& boxes = scene_->boxes;
+    boxes.erase(std::remove_if(boxes.begin(), boxes.end(),
+                               [&](const StaticBox& b) { return b.hi.x() > x0 && b.lo.x() < x1; }),
+                boxes.end());
+  }
+
   void box(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, int texture) {
     StaticBox b;
     b.lo = lo;
@@ -253,7 +347,8 @@ class Builder {
 
 }  // namespace
 
-Scene Scene::build(DynamicLevel level, uint64_t seed, double duration, const Trajectory& trajectory) {
+Scene Scene::build(DynamicLevel level, uint64_t seed, double duration, const Trajectory& trajectory,
+                   Scenario scenario) {
   Scene scene;
   // Small texel maps (<= 256 KB per level 0) keep sampling in cache; 2-3 cm
   // texels match a DAVIS346 pixel at ~5 m, nearer surfaces are magnified.
@@ -262,10 +357,15 @@ Scene Scene::build(DynamicLevel level, uint64_t seed, double duration, const Tra
   scene.textures.emplace_back(TextureStyle::kFacade, 512, 0.03, seed * 31 + 3);
   scene.textures.emplace_back(TextureStyle::kObject, 256, 0.02, seed * 31 + 4);
   scene.textures.emplace_back(TextureStyle::kVehicle, 256, 0.02, seed * 31 + 5);
+  scene.textures.emplace_back(TextureStyle::kFlat, 256, 0.02, seed * 31 + 6);
   Builder builder(seed, trajectory, duration, &scene);
   const double x0 = trajectory.at(0.0).p.x(), x1 = trajectory.at(duration).p.x();
   builder.staticWorld(std::min(x0, x1) - 60.0, std::max(x0, x1) + 200.0);
   builder.agents(specFor(level));
+  // Drawn after the level's world, so a street scene is the same with or
+  // without the scenario code.
+  if (scenario != Scenario::kStreet) builder.moversFromStart();
+  if (scenario == Scenario::kJunctionStop && trajectory.warp().active()) builder.junction(trajectory.warp());
   return scene;
 }
 

@@ -36,8 +36,9 @@ SequenceGenerator::SequenceGenerator(const SimOptions& options)
     : options_(options),
       layout_(makeLayout(options.layout)),
       camera_(std::make_shared<PinholeCamera>(layout_.camera)),
-      trajectory_(options.motion, layout_.body_nominal, options.seed),
-      scene_(Scene::build(options.level, options.seed, options.duration, trajectory_)),
+      trajectory_(options.motion, layout_.body_nominal, options.seed,
+                  scenarioWarp(options.scenario, options.seed, options.duration)),
+      scene_(Scene::build(options.level, options.seed, options.duration, trajectory_, options.scenario)),
       renderer_(camera_, layout_.body_T_cam),
       substeps_(std::max(1, static_cast<int>(std::lround(options.event_sample_rate / layout_.frame_rate)))) {
   if (options_.stereo) right_renderer_.emplace(camera_, layout_.body_T_cam1);

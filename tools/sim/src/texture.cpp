@@ -51,6 +51,10 @@ Texture::Texture(TextureStyle style, int size, double texel, uint64_t seed)
       base = 0.4f;
       scales = {{{12, 30, 90, 0.35f}, {100, 5, 25, 0.45f}, {80, 2, 5, 0.25f}}};
       break;
+    case TextureStyle::kFlat:
+      base = 0.5f;
+      scales = {{{4, 60, 200, 0.05f}, {3, 8, 30, 0.04f}, {0, 1, 2, 0.0f}}};
+      break;
   }
   cv::Mat img(size, size, CV_32FC1, cv::Scalar(base));
   for (const Scale& s : scales) {

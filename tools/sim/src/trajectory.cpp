@@ -39,8 +39,43 @@ SineSum makeSines(double a0, double w0, double a1, double w1, std::mt19937_64* r
 
 }  // namespace
 
-Trajectory::Trajectory(MotionKind kind, const Eigen::Matrix3d& body_nominal, uint64_t seed)
-    : kind_(kind), body_nominal_(body_nominal) {
+// Phases: cruise until t1 = t_stop - ramp, brake until t_stop, stand until
+// t3 = t_stop + wait, speed up until t3 + ramp, cruise.
+double TimeWarp::tau(double t) const {
+  if (!active()) return t;
+  const double t1 = t_stop - ramp, t3 = t_stop + wait;
+  if (t <= t1) return t;
+  if (t <= t_stop) {
+    const double u = (t - t1) / ramp;
+    return t1 + 0.5 * ramp * (u + std::sin(M_PI * u) / M_PI);
+  }
+  if (t <= t3) return t1 + 0.5 * ramp;
+  if (t <= t3 + ramp) {
+    const double u = (t - t3) / ramp;
+    return t1 + 0.5 * ramp + 0.5 * ramp * (u - std::sin(M_PI * u) / M_PI);
+  }
+  return t1 + ramp + (t - t3 - ramp);
+}
+
+double TimeWarp::rate(double t) const {
+  if (!active()) return 1.0;
+  const double t1 = t_stop - ramp, t3 = t_stop + wait;
+  if (t <= t1 || t >= t3 + ramp) return 1.0;
+  if (t <= t_stop) return 0.5 * (1.0 + std::cos(M_PI * (t - t1) / ramp));
+  if (t <= t3) return 0.0;
+  return 0.5 * (1.0 - std::cos(M_PI * (t - t3) / ramp));
+}
+
+double TimeWarp::rateDot(double t) const {
+  if (!active()) return 0.0;
+  const double t1 = t_stop - ramp, t3 = t_stop + wait;
+  if (t <= t1 || t >= t3 + ramp || (t >= t_stop && t <= t3)) return 0.0;
+  if (t < t_stop) return -0.5 * M_PI / ramp * std::sin(M_PI * (t - t1) / ramp);
+  return 0.5 * M_PI / ramp * std::sin(M_PI * (t - t3) / ramp);
+}
+
+Trajectory::Trajectory(MotionKind kind, const Eigen::Matrix3d& body_nominal, uint64_t seed, const TimeWarp& warp)
+    : kind_(kind), body_nominal_(body_nominal), warp_(warp) {
   std::mt19937_64 rng(seed * 7919 + 17);
   if (kind == MotionKind::kStreet) {
     // Forward drive at ~4.5 m/s with sway: accelerations of 0.5-2 m/s^2 on
@@ -62,6 +97,17 @@ Trajectory::Trajectory(MotionKind kind, const Eigen::Matrix3d& body_nominal, uin
 }
 
 BodyState Trajectory::at(double t) const {
+  if (!warp_.active()) return unwarped(t);
+  BodyState s = unwarped(warp_.tau(t));
+  const double r = warp_.rate(t), r_dot = warp_.rateDot(t);
+  s.t = t;
+  s.a = s.a * (r * r) + s.v * r_dot;
+  s.v *= r;
+  s.omega *= r;
+  return s;
+}
+
+BodyState Trajectory::unwarped(double t) const {
   BodyState s;
   s.t = t;
   s.p = Eigen::Vector3d(mean_speed_ * t + x_.value(t), y_.value(t), height_ + z_.value(t));

@@ -7,6 +7,7 @@
 #include "e2vins/common/config.h"
 #include "e2vins/sim/imu_synth.h"
 #include "e2vins/sim/layout.h"
+#include "e2vins/sim/scenario.h"
 #include "e2vins/sim/scene.h"
 #include "e2vins/sim/trajectory.h"
 
@@ -20,6 +21,7 @@ struct SimOptions {
   double duration = 0.0;  // s
   std::string out_dir;
   MotionKind motion = MotionKind::kStreet;
+  Scenario scenario = Scenario::kStreet;
   bool imu_noise_free = false;
   bool events = true;
   bool stereo = false;  // also render cam1 (Layout::body_T_cam1) at every frame

@@ -10,6 +10,7 @@
 
 #include <Eigen/Core>
 
+#include "e2vins/sim/scenario.h"
 #include "e2vins/sim/texture.h"
 #include "e2vins/sim/trajectory.h"
 
@@ -78,7 +79,10 @@ struct Scene {
   float sky = 0.85f;
 
   // Builds the world for a trajectory and duration; deterministic from seed.
-  static Scene build(DynamicLevel level, uint64_t seed, double duration, const Trajectory& trajectory);
+  // The scenario adds its movers (and a side street at its junction) to the
+  // level's; kStreet scenes are those of the level alone.
+  static Scene build(DynamicLevel level, uint64_t seed, double duration, const Trajectory& trajectory,
+                     Scenario scenario = Scenario::kStreet);
 
   // Building height at x on a side, or -1 in a gap.
   double facadeHeight(int side, double x) const;

@@ -10,7 +10,9 @@
 namespace e2vins {
 namespace sim {
 
-enum class TextureStyle { kGround, kFacade, kObject, kVehicle };
+// kFlat: a few large panels of low contrast (a bus side, a plain van), whose
+// events come mostly from its outline.
+enum class TextureStyle { kGround, kFacade, kObject, kVehicle, kFlat };
 
 class Texture {
  public:

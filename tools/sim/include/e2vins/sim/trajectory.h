@@ -32,20 +32,40 @@ struct SineSum {
   double accel(double t) const;
 };
 
+// A standstill inserted into a trajectory by slowing its clock: the body is
+// where the base trajectory is at tau(t), with d tau / dt easing from 1 to 0
+// over `ramp` s up to t_stop (a cosine, so acceleration stays continuous),
+// 0 for `wait` s, and back to 1 over `ramp` s. Velocity, acceleration and
+// angular rate follow by the chain rule, so the IMU stays exact through it.
+struct TimeWarp {
+  double t_stop = 0.0;
+  double wait = 0.0;  // 0: no standstill
+  double ramp = 2.0;
+  bool active() const { return wait > 0.0; }
+  double tau(double t) const;
+  double rate(double t) const;     // d tau / dt
+  double rateDot(double t) const;  // d^2 tau / dt^2
+  double resumeTime() const { return t_stop + wait; }  // the camera starts moving again
+};
+
 class Trajectory {
  public:
   // body_nominal: world <- body attitude when all Euler angles are zero
   // (e.g. a z-down body frame for the VIODE layout). The seed varies phases.
-  Trajectory(MotionKind kind, const Eigen::Matrix3d& body_nominal, uint64_t seed);
+  Trajectory(MotionKind kind, const Eigen::Matrix3d& body_nominal, uint64_t seed, const TimeWarp& warp = {});
 
   BodyState at(double t) const;
   MotionKind kind() const { return kind_; }
+  const TimeWarp& warp() const { return warp_; }
   // Mean forward speed along the street (0 for the rotation motion).
   double meanSpeed() const { return mean_speed_; }
 
  private:
+  BodyState unwarped(double t) const;
+
   MotionKind kind_;
   Eigen::Matrix3d body_nominal_;
+  TimeWarp warp_;
   double mean_speed_ = 0.0;
   double height_ = 1.5;
   SineSum x_, y_, z_, yaw_, pitch_, roll_;
