@@ -13,7 +13,7 @@ DEMO_DIR ?= $(REPO)/demo_output
 
 APT_PACKAGES := build-essential cmake git catkin ros-core-dev libroscpp-dev librosbag-dev libcv-bridge-dev \
   libimage-transport-dev libtf2-ros-dev libsensor-msgs-dev libnav-msgs-dev libvisualization-msgs-dev \
-  libtopic-tools-dev python3-rosbag python3-roslaunch python3-rostest python3-venv python3-pip rviz \
+  libtopic-tools-dev ninja-build python3-rosbag python3-roslaunch python3-rostest python3-venv python3-pip rviz \
   python3-sensor-msgs python3-geometry-msgs python3-nav-msgs rosbash \
   libceres-dev libopencv-dev libeigen3-dev libsuitesparse-dev libgtest-dev
 PIP_PACKAGES := evo
@@ -38,15 +38,17 @@ deps:
 	  $(VENV)/bin/pip install -q --disable-pip-version-check $(PIP_PACKAGES); \
 	fi
 
+# Ninja for a new build folder (an existing one keeps its generator).
 build: deps
-	@cmake -S $(REPO) -B $(BUILD_DIR) $(CMAKE_FLAGS) >$(BUILD_DIR).configure.log 2>&1 \
+	@gen=$$( [ -f $(BUILD_DIR)/CMakeCache.txt ] || echo "-G Ninja" ); \
+	cmake -S $(REPO) -B $(BUILD_DIR) $$gen $(CMAKE_FLAGS) >$(BUILD_DIR).configure.log 2>&1 \
 	  || { cat $(BUILD_DIR).configure.log; exit 1; }
-	@cmake --build $(BUILD_DIR) -j$(JOBS) 2>&1 | sed -E '/^\[ *[0-9]+%\] (Building|Linking|Built)/d; /^g?make\[[0-9]+\]: (Entering|Leaving) directory/d'
+	@cmake --build $(BUILD_DIR) -j$(JOBS) 2>&1 | sed -E '/^\[ *[0-9]+%\] (Building|Linking|Built)/d; /^\[[0-9]+\/[0-9]+\] (Building|Linking|Re-checking|Generating)/d; /^g?make\[[0-9]+\]: (Entering|Leaving) directory/d'
 	@echo "build: ok (source $(BUILD_DIR)/devel/setup.bash to use rosrun/roslaunch)"
 
-# Every unit and integration test, then one summary line of counts.
+# Every unit and integration test (JOBS at a time), then one summary line of counts.
 test: build
-	@cd $(BUILD_DIR) && { ctest --output-on-failure --timeout 900 2>&1 | tee $(BUILD_DIR)/ctest.log; } || true
+	@cd $(BUILD_DIR) && { ctest -j$(JOBS) --output-on-failure --timeout 900 2>&1 | tee $(BUILD_DIR)/ctest.log; } || true
 	@total=$$(sed -nE 's/.*tests failed out of ([0-9]+).*/\1/p' $(BUILD_DIR)/ctest.log | tail -1); \
 	failed=$$(sed -nE 's/.* ([0-9]+) tests failed out of.*/\1/p' $(BUILD_DIR)/ctest.log | tail -1); \
 	if [ -z "$$total" ]; then echo "tests: ctest did not run"; exit 1; fi; \

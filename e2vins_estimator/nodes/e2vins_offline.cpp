@@ -339,6 +339,9 @@ int main(int argc, char** argv) {
   addSequenceMeta(options.bag, &summary);
   summary.setBool("initialized", stats.initialized);
   summary.set("time_to_initialize_s", stats.initialized ? stats.init_t - stats.first_frame_t : -1.0);
+  summary.set("init_attempts", static_cast<int64_t>(stats.init_attempts));
+  summary.set("init_refused_by_first_solve", static_cast<int64_t>(stats.init_refused_by_first_solve));
+  summary.set("tracks_dropped_as_moving", static_cast<int64_t>(stats.tracks_dropped_as_moving));
   summary.set("images", static_cast<int64_t>(stats.images));
   if (config.stereo()) {
     summary.set("right_images", static_cast<int64_t>(stats.right_images));

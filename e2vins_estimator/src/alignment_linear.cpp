@@ -1,8 +1,10 @@
 // Velocities, gravity and metric scale from the SfM window and the
 // preintegrated IMU, first with free gravity, then on its tangent space.
 #include <cmath>
+#include <limits>
 #include <sstream>
 
+#include <Eigen/Cholesky>
 #include <Eigen/SVD>
 
 #include "e2vins/estimator/alignment.h"
@@ -36,6 +38,38 @@ void stack(const std::vector<Eigen::Quaterniond>& q_sb, const std::vector<Eigen:
     A->block(row + 3, 3 * n, 3, ng) = dt * G;
     b->segment<3>(row + 3) = Ri * pre[j]->deltaV() - dt * g0;
   }
+}
+
+// Relative standard deviation of the last unknown (the scale) of the plain
+// least-squares solution x of A x = b, from its own residuals (the stated
+// IMU noise is not trusted). Two noise sources: the velocity rows carry
+// independent IMU error; the position rows the error of the SfM positions,
+// which enters as a difference of consecutive frames' errors, so row j and
+// row j+1 share one frame's error (covariance -1/2 of a row's variance).
+// Variance of the scale: the sandwich (A'A)^-1 A' S A (A'A)^-1.
+double scaleRelativeSigma(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, const Eigen::VectorXd& x) {
+  const int rows = static_cast<int>(A.rows()), last = static_cast<int>(A.cols()) - 1;
+  const int intervals = rows / 6;
+  const Eigen::VectorXd r = A * x - b;
+  const double dof = 0.5 * (rows - A.cols());  // per row group
+  if (dof < 1.5) return std::numeric_limits<double>::infinity();
+  double position_sum = 0.0, velocity_sum = 0.0;
+  for (int j = 0; j < intervals; ++j) {
+    position_sum += r.segment<3>(6 * j).squaredNorm();
+    velocity_sum += r.segment<3>(6 * j + 3).squaredNorm();
+  }
+  const double position_var = position_sum / dof, velocity_var = velocity_sum / dof;
+  const Eigen::LDLT<Eigen::MatrixXd> ldlt(A.transpose() * A);
+  if (ldlt.info() != Eigen::Success) return std::numeric_limits<double>::infinity();
+  const Eigen::VectorXd g = A * ldlt.solve(Eigen::VectorXd::Unit(A.cols(), last));
+  double var_s = 0.0;
+  for (int j = 0; j < intervals; ++j) {
+    var_s += velocity_var * g.segment<3>(6 * j + 3).squaredNorm();
+    var_s += position_var * g.segment<3>(6 * j).squaredNorm();
+    if (j + 1 < intervals) var_s -= position_var * g.segment<3>(6 * j).dot(g.segment<3>(6 * j + 6));
+  }
+  const double s = x(last);
+  return var_s > 0 && s != 0 ? std::sqrt(var_s) / std::abs(s) : std::numeric_limits<double>::infinity();
 }
 
 // Least squares with unit-norm column scaling, so the conditioning test does
@@ -85,6 +119,8 @@ bool alignVisualInertial(const std::vector<Eigen::Quaterniond>& q_sb,
   }
   Eigen::Vector3d g = x.segment<3>(3 * n);
   double s = x(3 * n + 3);
+  result->free_gravity_norm = g.norm();
+  result->free_scale = s;
   if (std::abs(g.norm() - g_norm) > max_gravity_norm_error || !(s > 0.0)) {
     std::ostringstream out;
     out << "alignment implausible: free gravity norm " << g.norm() << " (expected " << g_norm
@@ -105,6 +141,7 @@ bool alignVisualInertial(const std::vector<Eigen::Quaterniond>& q_sb,
     g = (g + B * x.segment<2>(3 * n)).normalized() * g_norm;
   }
   s = x(3 * n + 2);
+  result->scale_rel_sigma = scaleRelativeSigma(A, b, x);
   if (!(s > 0.0)) {
     *reason = "alignment implausible: refined scale " + std::to_string(s) + " is not positive";
     return false;

@@ -63,6 +63,8 @@ constexpr double kPixelSigma = 1.5;
 // (s): a longer window makes the metric scale and gravity observable from
 // forward driving, whose accelerations are small over one second.
 constexpr double kInitFrameSpacing = 0.2;
+// Longest window (s) an initialization attempt uses.
+constexpr double kMaxInitWindowSpan = 4.0;
 // Iterations of the first solve after initialization, which pulls the
 // linear alignment's states to the full visual-inertial optimum (once).
 constexpr int kInitRefineIterations = 30;
@@ -398,14 +400,19 @@ EstimatorResult Estimator::processFrame(const FeatureFrame& frame) {
       return res;
     }
     if (frame_count_ < windowSize()) return res;
-    std::string message;
-    if (!tryInitialize(&message)) {
-      res.init_message = message;
-      slideWindow(keyframe);
+    res.init_attempted = true;
+    res.init_attempt.t = frame.t;
+    if (!tryInitialize(&res.init_attempt)) {
+      res.init_message = res.init_attempt.message;
+      // A window that grew long through a standstill (no keyframes: the
+      // second newest goes) sheds its oldest frame instead, so that frames
+      // from before the stop do not stay in every later attempt.
+      slideWindow(keyframe || slots_[frame_count_].t - slots_[0].t > kMaxInitWindowSpan);
       return res;
     }
     initialized_ = true;
   }
+  const bool first_solve = solves_since_init_ == 0;
 
   // One solve (with optional weight rounds), failure check, then slide.
   pre_solve_p_ = posePosition(slots_[frame_count_].pose);
@@ -414,7 +421,23 @@ EstimatorResult Estimator::processFrame(const FeatureFrame& frame) {
   optimize(&res);
   const std::map<int64_t, double> errors_px = solvedFeatureErrorsPx();
   std::string reason;
-  if (detectFailure(errors_px, &reason)) {
+  const bool failed = detectFailure(errors_px, &reason);
+  if (first_solve && failed) {
+    // The full visual-inertial solve is a second estimate of the window: an
+    // initialization it would reset is refused instead, which keeps the
+    // frames for the next attempt where a reset would start the window over.
+    // (It may change the scale a lot and be right: the linear alignment's
+    // scale is rough, see InitOptions::max_scale_rel_sigma.)
+    res.init_attempt.accepted = false;
+    res.init_attempt.diagnostics.refused_at = "first_solve";
+    res.init_attempt.message = "refused by its first solve: " + reason;
+    res.init_message = res.init_attempt.message;
+    res.initialized = false;
+    refuseInitialization();
+    slideWindow(keyframe || slots_[frame_count_].t - slots_[0].t > kMaxInitWindowSpan);
+    return res;
+  }
+  if (failed) {
     reset();
     res.initialized = false;
     res.pose_valid = false;
@@ -441,7 +464,8 @@ EstimatorResult Estimator::processFrame(const FeatureFrame& frame) {
 
 // --------------------------------------------------------- initialization
 
-bool Estimator::tryInitialize(std::string* message) {
+bool Estimator::tryInitialize(InitAttempt* attempt) {
+  std::string* message = &attempt->message;
   std::vector<InitFrame> frames(frame_count_ + 1);
   for (int k = 0; k <= frame_count_; ++k) {
     frames[k].t = slots_[k].t;
@@ -453,22 +477,39 @@ bool Estimator::tryInitialize(std::string* message) {
   const bool use_events = config_.dynamicity_mode == DynamicityMode::kEvents && dynamicity_may_veto_;
   for (const auto& kv : features_.tracks()) {
     const FeatureTrack& f = kv.second;
-    if (use_events && f.obs.back().dynamicity > config_.dyn_mask_thresh) continue;
+    if (use_events && f.obs.back().dynamicity > config_.dyn_mask_thresh) {
+      ++attempt->tracks_left_out_dynamic;
+      continue;
+    }
     for (size_t k = 0; k < f.obs.size(); ++k)
       frames[f.start_frame + k].features[f.id] = f.obs[k].pt.head<2>();
   }
   const WindowPoses ex = windowPosesForFeatures();
+  // The parallax threshold keeps InitOptions' VINS meaning (pixels at a
+  // virtual focal of 460, the same angle on every sensor); the SfM outlier
+  // gate is in the real camera's pixels, where its noise is.
   InitOptions options;
-  const double focal = focalLength();
-  options.min_parallax = 30.0 / focal;
-  options.max_reprojection_error = 3.0 / focal;
+  options.max_reprojection_error = 3.0 / focalLength();
   options.g_norm = config_.g_norm;
   InitResult result;
-  if (!initializeMonocularVio(frames, ex.R_bc, ex.t_bc, options, &result, message)) return false;
-  if (result.q_wb.size() != frames.size() || result.p_wb.size() != frames.size() ||
-      result.v_wb.size() != frames.size()) {
+  const bool ok = initializeMonocularVio(frames, ex.R_bc, ex.t_bc, options, &result, message);
+  attempt->diagnostics = result.diagnostics;
+  if (!ok) return false;
+  const size_t states = frames.size() - static_cast<size_t>(result.first_frame);
+  if (result.first_frame < 0 || result.q_wb.size() != states || result.p_wb.size() != states ||
+      result.v_wb.size() != states) {
     *message = "initialization returned a wrong number of states";
     return false;
+  }
+  // The oldest frames the initialization could not use leave the window.
+  for (int k = 0; k < result.first_frame; ++k) {
+    features_.removeOldestNoDepth();
+    shiftSlots(0);
+  }
+  if (result.first_frame > 0) {
+    slots_[0].pre.reset();
+    for (auto it = weights_.begin(); it != weights_.end();)
+      it = features_.tracks().count(it->first) ? std::next(it) : weights_.erase(it);
   }
   gravity_ = result.gravity;
   init_gyro_bias_ = result.gyro_bias;
@@ -495,7 +536,20 @@ bool Estimator::tryInitialize(std::string* message) {
     if (P_c.z() > 0.1) f.inv_depth = 1.0 / P_c.z();
   }
   features_.triangulate(poses);
+  attempt->accepted = true;
   return true;
+}
+
+void Estimator::refuseInitialization() {
+  initialized_ = false;
+  solves_since_init_ = 0;
+  reprojection_noise_px_ = -1.0;
+  prior_.reset();
+  gravity_ = Eigen::Vector3d(0, 0, config_.g_norm);
+  init_gyro_bias_.setZero();
+  for (auto& kv : features_.tracks()) kv.second.inv_depth = -1.0;
+  for (auto& kv : weights_) kv.second = FeatureWeightState{1.0, kv.second.dynamicity, 0};
+  latest_valid_ = false;
 }
 
 // ------------------------------------------------------------ optimization

@@ -29,6 +29,8 @@ Pipeline::Pipeline(const Config& config, RunOutputs* outputs, const PipelineOpti
     throw std::invalid_argument(config_.source_file + ": no camera model for cam0");
   if (options_.run_front_ends) {
     tracker_ = std::make_unique<FeatureTracker>(config_, 0);
+    init_motion_check_ = config_.init_motion_check == 2 ||
+                         (config_.init_motion_check == 1 && config_.dynamicity_mode != DynamicityMode::kOff);
     if (config_.stereo()) {
       stereo_ = std::make_unique<StereoMatcher>(config_);
       right_images_ = std::make_unique<StereoImageBuffer>();
@@ -99,6 +101,8 @@ void Pipeline::resetAll(const std::string& reason) {
   collectBackEnd();
   imu_for_back_end_.clear();
   frames_at_reset_ = frames_submitted_;
+  last_init_log_t_ = -1e300;  // the back end is idle: its members are ours here
+  init_attempts_unlogged_ = 0;
   {
     std::lock_guard<std::mutex> lock(back_end_mutex_);
     snapshots_.clear();
@@ -110,6 +114,8 @@ void Pipeline::resetAll(const std::string& reason) {
   // so after a jump back every new sample would be refused.
   estimator_->restart();
   if (tracker_) tracker_->reset();
+  tracker_gyro_.clear();
+  last_published_t_ = -1.0;
   feature_dynamicity_->clear();
   if (events_) events_ = std::make_unique<EventFrontend>(config_);
   if (!pending_.empty()) stats_.dropped["image_discarded_by_reset"] += pending_.size();
@@ -151,6 +157,7 @@ void Pipeline::addImu(const ImuSample& sample) {
   ++stats_.imu_samples;
   last_imu_t_ = sample.t;
   imu_for_back_end_.push_back(sample);
+  if (init_motion_check_) tracker_gyro_.add(sample);
   if (events_) events_->addImu(sample);
 }
 
@@ -339,17 +346,32 @@ void Pipeline::processImage(const PendingImage& image) {
   // Maps without translation compensation (before the estimator's first
   // velocity) would keep new corners off the near static field.
   const bool map_may_veto = have_map && event_result.fully_compensated;
+  // Before initialization the tracker keeps off tracks that move against
+  // the camera's own motion (gyro rotation since its last published frame).
+  Eigen::Matrix3d rotation;
+  bool have_rotation = false;
+  if (init_motion_check_ && !snapshot.initialized && last_published_t_ >= 0 && image.t > last_published_t_) {
+    Eigen::Matrix3d body;
+    if (tracker_gyro_.rotationBetween(last_published_t_, image.t, Eigen::Vector3d::Zero(), &body)) {
+      const Eigen::Matrix3d R_bc = config_.cameras[0].body_T_cam.block<3, 3>(0, 0);
+      rotation = R_bc.transpose() * body * R_bc;
+      have_rotation = true;
+    }
+  }
   try {
-    frame = tracker_->track(image.t, image.gray, map_may_veto ? &event_result.dynamicity : nullptr);
+    frame = tracker_->track(image.t, image.gray, map_may_veto ? &event_result.dynamicity : nullptr,
+                            have_rotation ? &rotation : nullptr);
   } catch (const std::exception& e) {
     ++stats_.dropped["image_rejected_by_tracker"];
     log(std::string("frame dropped by the tracker: ") + e.what());
     return;
   }
   report.timing.tracker_ms = millisecondsSince(tracker_start);
+  stats_.tracks_dropped_as_moving = tracker_->tracksDroppedAsMoving();
   if (events_) events_->annotateFeatures(event_result, &frame);
   frame.dynamicity_may_veto = map_may_veto;
   if (!tracker_->publishThisFrame()) return;
+  last_published_t_ = image.t;
   if (stereo_) {
     // Stereo matching is tracking work: its time goes into tracker_ms.
     const auto stereo_start = std::chrono::steady_clock::now();
@@ -411,6 +433,21 @@ Pipeline::BackEndOutcome Pipeline::runBackEnd(const FeatureFrame& frame, FrameRe
   frame_has_events_ = !report.dynamicity.empty();
   guard_logged_this_frame_ = false;
   const EstimatorResult result = estimator_->processFrame(frame);
+  if (result.init_attempted) {
+    report.init_attempted = true;
+    report.init_refused_by_first_solve = result.init_attempt.diagnostics.refused_at == "first_solve";
+    if (outputs_) outputs_->writeInitAttempt(initAttemptCsvRow(result.init_attempt));
+    if (result.init_attempt.accepted || result.init_attempt.t - last_init_log_t_ >= 1.0) {
+      std::string line = describeInitAttempt(result.init_attempt);
+      if (init_attempts_unlogged_ > 0)
+        line += " (" + std::to_string(init_attempts_unlogged_) + " refused attempts since the last line)";
+      back_end_log_.push_back(line);
+      last_init_log_t_ = result.init_attempt.t;
+      init_attempts_unlogged_ = 0;
+    } else {
+      ++init_attempts_unlogged_;
+    }
+  }
   report.features = frame.features.size();
   report.initialized = result.initialized;
   report.timing.solve_ms = result.solve_ms;
@@ -454,6 +491,8 @@ void Pipeline::collectBackEnd() {
       stats_.reset_reasons.push_back(report.reset_reason);
       log("estimator reset: " + report.reset_reason);
     }
+    if (report.init_attempted) ++stats_.init_attempts;
+    if (report.init_refused_by_first_solve) ++stats_.init_refused_by_first_solve;
     if (report.initialized && !stats_.initialized) {
       stats_.initialized = true;
       stats_.init_t = report.t;

@@ -12,6 +12,8 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "e2vins/estimator/initialization.h"
+
 namespace e2vins {
 
 bool makeDirectories(const std::string& path) {
@@ -99,12 +101,15 @@ RunOutputs::RunOutputs(const std::string& out_dir, const std::string& dynamicity
   trajectory_ = openOrThrow(dir_ + "/trajectory_tum.txt", nullptr);
   timing_ = openOrThrow(dir_ + "/timing.csv", "t,tracker_ms,events_ms,solve_ms,total_ms\n");
   weights_ = openOrThrow(dir_ + "/weights.csv", "t,feature_id,u,v,dynamicity,weight\n");
+  init_attempts_ = openOrThrow(dir_ + "/init_attempts.csv", (initAttemptCsvHeader() + "\n").c_str());
 }
 
 RunOutputs::~RunOutputs() {
-  for (std::FILE* f : {trajectory_, timing_, weights_})
+  for (std::FILE* f : {trajectory_, timing_, weights_, init_attempts_})
     if (f) std::fclose(f);
 }
+
+void RunOutputs::writeInitAttempt(const std::string& csv_row) { std::fprintf(init_attempts_, "%s\n", csv_row.c_str()); }
 
 void RunOutputs::writePose(const TimedPose& pose) {
   const Eigen::Quaterniond q = pose.q.normalized();
@@ -140,7 +145,7 @@ void RunOutputs::writeSummary(const JsonObject& summary) {
 }
 
 void RunOutputs::flush() {
-  for (std::FILE* f : {trajectory_, timing_, weights_}) std::fflush(f);
+  for (std::FILE* f : {trajectory_, timing_, weights_, init_attempts_}) std::fflush(f);
 }
 
 }  // namespace e2vins

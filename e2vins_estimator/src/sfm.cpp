@@ -292,6 +292,15 @@ bool solveWindowSfm(const std::vector<FrameFeatures>& frames, const SfmOptions& 
     const int neighbour = k > reference ? k - 1 : k + 1;
     std::string why;
     if (!placeByPnp(frames[k], landmarks, poses[neighbour], options, &poses[k], &why)) {
+      if (k < reference && options.min_frames > 0 && latest - k >= options.min_frames) {
+        // The frames from k + 1 on stand by themselves: solve those alone.
+        const std::vector<FrameFeatures> newer(frames.begin() + k + 1, frames.end());
+        SfmOptions all = options;
+        all.min_frames = 0;
+        if (!solveWindowSfm(newer, all, result, reason)) return false;
+        result->first_frame = k + 1;
+        return true;
+      }
       *reason = "SfM cannot place frame " + std::to_string(k) + ": " + why;
       return false;
     }
@@ -315,6 +324,7 @@ bool solveWindowSfm(const std::vector<FrameFeatures>& frames, const SfmOptions& 
     result->p_wc[k] = -(result->q_wc[k] * Eigen::Map<const Eigen::Vector3d>(poses[k].t_cw));
   }
   result->landmarks = std::move(landmarks);
+  result->first_frame = 0;
   result->reference_frame = reference;
   result->latest_frame = latest;
   result->reprojection_rms = stats.reprojection_rms;

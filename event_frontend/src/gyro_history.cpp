@@ -78,4 +78,17 @@ bool GyroHistory::rotationsToEnd(double t_begin, double t_end, int bins,
   return true;
 }
 
+bool GyroHistory::rotationBetween(double t_begin, double t_end, const Eigen::Vector3d& bias,
+                                  Eigen::Matrix3d* rotation) const {
+  // Two bins: R(t_end <- first centre) and R(t_end <- second centre) give
+  // the rotation over the first half bin, which carries it back to t_begin.
+  std::vector<Eigen::Matrix3d> to_end;
+  if (!rotationsToEnd(t_begin, t_end, 1, bias, &to_end)) return false;
+  const double half_bin = 0.5 * (t_end - t_begin);
+  // R(t_end <- t_begin) = R(t_end <- c) R(c <- t_begin), c the bin centre.
+  const Eigen::Vector3d w = rateAt(t_begin + 0.5 * half_bin, bias);
+  *rotation = to_end[0] * expSO3(w * half_bin).transpose();
+  return true;
+}
+
 }  // namespace e2vins

@@ -9,6 +9,7 @@
 #include <opencv2/video/tracking.hpp>
 
 #include "e2vins/feature_tracker/affine_refinement.h"
+#include "e2vins/feature_tracker/ego_motion_check.h"
 
 namespace e2vins {
 namespace {
@@ -36,6 +37,11 @@ constexpr int kDynamicityPatchRadius = 1;  // 3x3 mean
 // Spacing is enforced with circles drawn at whole pixels around sub-pixel
 // positions: distances may come out this much short of min_dist.
 constexpr double kMaskRounding = 1.5;
+// A track's disagreement with the camera's own motion, averaged over
+// published frames with this momentum, drops it above kSelfMotionDrop:
+// twice in a row (0.64), or three times in four.
+constexpr float kSelfMotionMomentum = 0.6f;
+constexpr float kSelfMotionDrop = 0.5f;
 // Rays closer than this to 90 degrees off the axis have no usable point on
 // the normalized plane (only reachable with fisheye lenses).
 constexpr double kMinRayZ = 1e-3;
@@ -240,6 +246,36 @@ void FeatureTracker::rejectByFundamentalMatrix(std::vector<Track>* tracks) const
   tracks->resize(kept);
 }
 
+void FeatureTracker::rejectSelfMoving(const Eigen::Matrix3d& rotation, std::vector<Track>* tracks,
+                                      std::vector<cv::Point2f>* moving) {
+  std::vector<Eigen::Vector2d> prev, cur;
+  prev.reserve(tracks->size());
+  cur.reserve(tracks->size());
+  for (const Track& tr : *tracks) {
+    prev.emplace_back(tr.published_normalized.x, tr.published_normalized.y);
+    cur.emplace_back(tr.normalized.x, tr.normalized.y);
+  }
+  EgoMotionCheckOptions options;
+  options.focal = model().focalLength();
+  options.seed = next_id_;
+  const std::vector<EgoMotionVerdict> verdict = checkEgoMotion(prev, cur, rotation, options);
+  size_t kept = 0;
+  for (size_t i = 0; i < tracks->size(); ++i) {
+    Track& tr = (*tracks)[i];
+    if (verdict[i] != EgoMotionVerdict::kUndecided) {
+      const float against = verdict[i] == EgoMotionVerdict::kInconsistent ? 1.0f : 0.0f;
+      tr.self_motion = kSelfMotionMomentum * tr.self_motion + (1.0f - kSelfMotionMomentum) * against;
+    }
+    if (tr.self_motion > kSelfMotionDrop) {
+      moving->push_back(tr.pixel);
+      ++dropped_as_moving_;
+      continue;
+    }
+    (*tracks)[kept++] = tr;
+  }
+  tracks->resize(kept);
+}
+
 void FeatureTracker::cullCrowded(std::vector<Track>* tracks) const {
   // Longest-lived tracks claim their neighbourhood first; a younger track
   // closer than min_dist to an older one is dropped (ties keep the older id).
@@ -263,7 +299,7 @@ void FeatureTracker::cullCrowded(std::vector<Track>* tracks) const {
 }
 
 void FeatureTracker::seedNewCorners(const cv::Mat& gray, const cv::Mat* dynamicity,
-                                    std::vector<Track>* tracks) {
+                                    const std::vector<cv::Point2f>& moving, std::vector<Track>* tracks) {
   const int wanted = max_cnt_ - static_cast<int>(tracks->size());
   if (wanted <= 0) return;
   cv::Mat& allowed = seed_mask_;
@@ -278,16 +314,21 @@ void FeatureTracker::seedNewCorners(const cv::Mat& gray, const cv::Mat* dynamici
   if (dynamicity != nullptr && !dynamicity->empty()) {
     allowed.setTo(0, *dynamicity > dyn_mask_thresh_);
   }
+  // Around a track dropped as moving, its object (a mover's neighbours move too).
+  const int moving_radius = std::max(2 * min_dist_, 10);
+  for (const cv::Point2f& p : moving)
+    cv::circle(allowed, cv::Point(cvRound(p.x), cvRound(p.y)), moving_radius, cv::Scalar(0), cv::FILLED);
   // min distance 0 would skip the spacing test; 1 px is the same.
   corner_detector_.detect(gray, allowed, wanted, kCornerQuality, std::max(1, min_dist_), &corners_);
   for (const cv::Point2f& c : corners_) {
     cv::Point2d xy;
     if (!insideImage(c, width_, height_) || !undistort(c, &xy)) continue;
-    tracks->push_back(Track{next_id_++, 1, c, c, xy, xy, xy, nullptr, Eigen::Matrix2f::Identity()});
+    tracks->push_back(Track{next_id_++, 1, c, c, xy, xy, xy, nullptr, Eigen::Matrix2f::Identity(), 0.0f});
   }
 }
 
-FeatureFrame FeatureTracker::track(double t, const cv::Mat& gray, const cv::Mat* dynamicity) {
+FeatureFrame FeatureTracker::track(double t, const cv::Mat& gray, const cv::Mat* dynamicity,
+                                   const Eigen::Matrix3d* rotation_since_published) {
   validateInput(t, gray, dynamicity);
 
   // Built into last-but-one frame's buffers: no large allocations per frame.
@@ -301,7 +342,9 @@ FeatureFrame FeatureTracker::track(double t, const cv::Mat& gray, const cv::Mat*
   const bool publish = gate_.admit(t);
   if (publish) {
     rejectByFundamentalMatrix(&tracks);
-    seedNewCorners(gray, dynamicity, &tracks);
+    std::vector<cv::Point2f> moving;
+    if (rotation_since_published) rejectSelfMoving(*rotation_since_published, &tracks, &moving);
+    seedNewCorners(gray, dynamicity, moving, &tracks);
     for (Track& tr : tracks) tr.published_normalized = tr.normalized;
   }
 

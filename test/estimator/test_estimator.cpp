@@ -35,6 +35,7 @@ RunOutput run(SyntheticSequence& seq, Estimator& est, double duration) {
     const double t = k * seq.imuDt();
     const EstimatorResult r = est.processFrame(seq.frame(t));
     out.results.push_back(r);
+    if (verbose && r.init_attempted) std::printf("%s\n", describeInitAttempt(r.init_attempt).c_str());
     if (!r.reset_reason.empty()) out.resets.push_back(r.reset_reason);
     if (!r.pose_valid) continue;
     if (out.init_time < 0) out.init_time = t;

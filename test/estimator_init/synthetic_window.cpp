@@ -22,7 +22,7 @@ TruthState truthAt(double t, const WindowSpec& spec) {
   // Handheld-like: a forward drift with swaying in all axes.
   const Sine px{0.4, kTwoPi * 0.9, 0.3}, py{0.3, kTwoPi * 1.1, 1.0}, pz{0.15, kTwoPi * 1.3, 0.5};
   const double drift = spec.translate ? 0.5 : 0.0;
-  const double k = spec.translate ? 1.0 : 0.0;
+  const double k = spec.translate && spec.sway ? 1.0 : 0.0;
   TruthState s;
   s.p = Eigen::Vector3d(drift * t + k * px.f(t), k * py.f(t), k * pz.f(t));
   s.v = Eigen::Vector3d(drift + k * px.d(t), k * py.d(t), k * pz.d(t));
@@ -67,6 +67,15 @@ SyntheticWindow makeWindow(const WindowSpec& spec) {
     sample.t = t;
     sample.acc = s.R.transpose() * (s.a + window.gravity);
     sample.gyr = s.omega + spec.gyro_bias;
+    if (spec.acc_noise > 0 || spec.gyr_noise > 0) {
+      // Seeded by the sample index: a boundary sample is the same in both intervals.
+      std::mt19937 imu_rng(spec.seed * 7919u + static_cast<unsigned>(index) * 104729u + 1u);
+      std::normal_distribution<double> unit(0.0, 1.0);
+      for (int i = 0; i < 3; ++i) {
+        sample.acc[i] += spec.acc_noise * unit(imu_rng);
+        sample.gyr[i] += spec.gyr_noise * unit(imu_rng);
+      }
+    }
     return sample;
   };
 
@@ -80,7 +89,9 @@ SyntheticWindow makeWindow(const WindowSpec& spec) {
     const Eigen::Vector3d p_wc = s.p + s.R * window.t_bc;
     for (int id = 0; id < spec.num_landmarks; ++id) {
       const Eigen::Vector3d landmark =
-          window.landmarks[id] + (id < spec.num_dynamic ? Eigen::Vector3d(frame.t * spec.dynamic_velocity)
+          window.landmarks[id] + (id < spec.num_dynamic ? Eigen::Vector3d(frame.t * spec.dynamic_velocity +
+                                                                          0.5 * frame.t * frame.t *
+                                                                              spec.dynamic_acceleration)
                                                         : Eigen::Vector3d::Zero());
       const Eigen::Vector3d pc = R_wc.transpose() * (landmark - p_wc);
       if (pc.z() < 0.2) continue;

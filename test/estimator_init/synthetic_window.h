@@ -19,6 +19,9 @@ struct WindowSpec {
   int num_landmarks = 200;
   double pixel_noise = 0.5;       // px at f = 460, standard deviation
   bool translate = true;          // false: pure rotation about a fixed point
+  bool sway = true;               // false: straight at constant velocity (scale unobservable)
+  double acc_noise = 0.0;         // m/s^2 per IMU sample, standard deviation
+  double gyr_noise = 0.0;         // rad/s per IMU sample
   double rotation_amplitude = 1.0;  // multiplies the sinusoidal rotation
   Eigen::Vector3d gyro_bias = Eigen::Vector3d(0.02, -0.015, 0.01);
   unsigned seed = 7;
@@ -26,6 +29,9 @@ struct WindowSpec {
   // moving object whose features are consistent with each other only.
   int num_dynamic = 0;
   Eigen::Vector3d dynamic_velocity = Eigen::Vector3d(0.0, 1.5, 0.3);
+  // A mover at constant velocity is indistinguishable from a static scene
+  // with IMU and camera alone (Galilean invariance); one that brakes is not.
+  Eigen::Vector3d dynamic_acceleration = Eigen::Vector3d::Zero();
 };
 
 struct TruthState {

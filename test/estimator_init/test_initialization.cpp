@@ -114,6 +114,115 @@ TEST(Initialization, RobustAcrossSeedsWithNoiseAndMovingObject) {
   }
 }
 
+// The reported relative sigma of the scale agrees with the spread of the
+// actual scale errors over noise draws, whether the pixel noise or the IMU
+// noise dominates.
+struct NoiseCase {
+  double pixel, acc, gyr;
+};
+class ScaleSigma : public ::testing::TestWithParam<NoiseCase> {};
+
+TEST_P(ScaleSigma, MatchesMonteCarlo) {
+  double sum_z2 = 0.0, sum_err2 = 0.0, sum_sigma = 0.0;
+  int n = 0;
+  InitOptions options;
+  options.max_scale_rel_sigma = 1e9;  // measure, do not refuse
+  for (unsigned seed = 1; seed <= 30; ++seed) {
+    WindowSpec spec;
+    spec.seed = seed;
+    spec.pixel_noise = GetParam().pixel;
+    spec.acc_noise = GetParam().acc;
+    spec.gyr_noise = GetParam().gyr;
+    const SyntheticWindow w = makeWindow(spec);
+    InitResult result;
+    std::string reason;
+    if (!initializeMonocularVio(w.frames, w.R_bc, w.t_bc, options, &result, &reason)) continue;
+    const AlignedTruth truth = alignTruth(w);
+    const double err = pathLength(result.p_wb) / pathLength(truth.p_wb) - 1.0;
+    const double sigma = result.diagnostics.scale_rel_sigma;
+    sum_z2 += (err / sigma) * (err / sigma);
+    sum_err2 += err * err;
+    sum_sigma += sigma;
+    ++n;
+  }
+  ASSERT_GE(n, 27);
+  const double rms_z = std::sqrt(sum_z2 / n);
+  std::printf("scale (pixel %.1f px, acc %.2f m/s^2): rms error %.3f %%, mean reported sigma %.3f %%, "
+              "rms z %.2f over %d windows\n",
+              GetParam().pixel, GetParam().acc, 100 * std::sqrt(sum_err2 / n), 100 * sum_sigma / n, rms_z, n);
+  EXPECT_GT(rms_z, 0.5);
+  EXPECT_LT(rms_z, 1.5);
+}
+INSTANTIATE_TEST_SUITE_P(NoiseCases, ScaleSigma,
+                         ::testing::Values(NoiseCase{1.5, 0.05, 0.002}, NoiseCase{0.3, 0.3, 0.002}));
+
+// Straight driving at constant velocity leaves the metric scale
+// unobservable: the attempt is refused with that reason, and with the same
+// landmarks and noise a swaying window is accepted.
+TEST(Initialization, ConstantVelocityWindowIsRefusedAsUnobservable) {
+  WindowSpec spec;
+  spec.sway = false;
+  spec.pixel_noise = 1.0;
+  spec.acc_noise = 0.05;
+  spec.gyr_noise = 0.002;
+  const SyntheticWindow straight = makeWindow(spec);
+  InitResult result;
+  std::string reason;
+  EXPECT_FALSE(initializeMonocularVio(straight.frames, straight.R_bc, straight.t_bc, InitOptions(), &result, &reason));
+  std::printf("constant velocity: %s (sigma %.3f)\n", reason.c_str(), result.diagnostics.scale_rel_sigma);
+  EXPECT_TRUE(reason.find("scale not observable") != std::string::npos ||
+              reason.find("ill-conditioned") != std::string::npos ||
+              reason.find("implausible") != std::string::npos)
+      << reason;
+  EXPECT_LT(result.diagnostics.acc_excitation, 0.2);
+
+  spec.sway = true;
+  const SyntheticWindow swaying = makeWindow(spec);
+  ASSERT_TRUE(initializeMonocularVio(swaying.frames, swaying.R_bc, swaying.t_bc, InitOptions(), &result, &reason))
+      << reason;
+  EXPECT_LT(result.diagnostics.scale_rel_sigma, InitOptions().max_scale_rel_sigma);
+  EXPECT_GT(result.diagnostics.acc_excitation, 0.5);
+  EXPECT_TRUE(result.diagnostics.refused_at.empty());
+}
+
+// When most features sit on one braking object, the SfM's dominant motion
+// is relative to it, which the IMU contradicts: the attempt must be refused
+// rather than accepted with a wrong scale or gravity. A rigid mover's
+// constant velocity cannot be told from a static scene with IMU and camera
+// alone, and its constant deceleration only through the gravity magnitude
+// (indistinguishable from accelerometer bias below the 0.5 m/s^2 gate):
+// braking at 4 m/s^2 is refused here; gentler movers are for the
+// dynamicity cues to keep out of the window.
+TEST(Initialization, MoverDominatedWindowIsRefused) {
+  int refused = 0;
+  for (unsigned seed = 1; seed <= 5; ++seed) {
+    WindowSpec spec;
+    spec.seed = seed;
+    spec.num_landmarks = 200;
+    spec.num_dynamic = 150;
+    spec.dynamic_velocity = Eigen::Vector3d(1.5, 2.5, 0.2);
+    spec.dynamic_acceleration = Eigen::Vector3d(-1.5, -3.7, 0.0);
+    spec.pixel_noise = 0.5;
+    spec.acc_noise = 0.05;
+    spec.gyr_noise = 0.002;
+    const SyntheticWindow w = makeWindow(spec);
+    InitResult result;
+    std::string reason;
+    const bool ok = initializeMonocularVio(w.frames, w.R_bc, w.t_bc, InitOptions(), &result, &reason);
+    double length_error = 0.0;
+    if (ok) length_error = std::abs(pathLength(result.p_wb) / pathLength(alignTruth(w).p_wb) - 1.0);
+    std::printf("seed %u, 75 %% of the features on a mover: %s%s (path length error %.1f %%, scale sigma %.1f %%, "
+                "free gravity %.2f, SfM rms %.2f px@460)\n",
+                seed, ok ? "accepted" : "refused at ", result.diagnostics.refused_at.c_str(), 100 * length_error,
+                100 * result.diagnostics.scale_rel_sigma, result.diagnostics.free_gravity_norm,
+                result.sfm_reprojection_rms * 460);
+    if (!ok) std::printf("  %s\n", reason.c_str());
+    EXPECT_FALSE(ok) << "seed " << seed << ": accepted with a path length error of " << 100 * length_error << " %";
+    refused += !ok;
+  }
+  EXPECT_EQ(refused, 5);
+}
+
 TEST(Initialization, PureRotationFailsWithReason) {
   WindowSpec spec;
   spec.translate = false;

@@ -35,3 +35,7 @@ e2vins_add_gtest(test_stereo_image_buffer
 e2vins_add_gtest(test_stereo_pipeline
   SOURCES test_stereo_pipeline.cpp
   LIBS e2vins_estimator)
+
+e2vins_add_gtest(test_ego_motion_check
+  SOURCES test_ego_motion_check.cpp
+  LIBS e2vins_feature_tracker)

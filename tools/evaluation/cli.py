@@ -35,10 +35,26 @@ run; frames are matched by the nearest stamp within --mask-tol-ms.
 
 Table rows are modes (summary.json "mode", else the folder name), columns
 are sequence x level (summary.json, else parsed from folder names such as
-<layout>_<level>_s<seed>/<mode>). A run fails ("fail" in the table) when it
-did not initialize, its trajectory is missing, empty or shorter than
---min-poses poses, or its ATE RMSE exceeds --fail-ratio of the ground-truth
-path length. "n/a" means it could not be judged (e.g. no ground truth).
+<layout>_<level>_s<seed>/<mode> or, from tools/run_suite --generate,
+<layout>_<scenario>_<level>_s<seed>/<mode>, whose column is
+"<layout>_<scenario>_s<seed> <level>").
+
+Failure rule: a run fails ("fail" in the table), whatever its ATE, when
+  - it did not initialize, or the runner exited with an error,
+  - its summary.json says "resets" > 0 (unless --allow-resets; the reason
+    quotes "reset_reasons"),
+  - its trajectory is missing, empty or shorter than --min-poses poses (in
+    the file or matched to the ground truth),
+  - it has poses for less than --min-coverage (default 95 %) of the
+    sequence's time after its first --skip-start seconds (default 3 s):
+    "pose_coverage" is the fraction of [ground-truth start + skip, ground-
+    truth end] within reach of a pose, where the time between consecutive
+    poses counts if they are at most max(0.5 s, 3 x the median pose spacing)
+    apart (a gap after a reset, a late start or an early end all lower it),
+  - or its ATE RMSE exceeds --fail-ratio of the ground-truth path length.
+The reset and coverage rules are the project's targets and on by default
+(--allow-resets --min-coverage 0 give the old rule). "n/a" means a run
+could not be judged (e.g. no ground truth).
 
 Repeats: runs of one sequence and mode whose summary.json "start_s" differ
 (tools/run_suite --repeats) share a cell, which then shows the median, the
@@ -49,8 +65,12 @@ cell get rows of their own, labelled with their folder.
 Written to --out: table.md (also ATE relative to mode off, median over
 median, where a column has one off row, with "[lo-hi]", the 90 % bootstrap
 interval over the repeats when both modes have three or more, and per level
-the geometric mean of the ratios), table.csv (ATE RMSE table), runs.csv (one
-line per run, all numbers, including scale_error_percent: how much longer the
+the geometric mean of the ratios; the geometric mean of the ATE over the
+sequences of each level per mode, over the sequences that did not fail, with
+a 90 % bootstrap interval over sequences and repeats; failed runs of runs
+and the time to initialize per cell), table.csv (ATE RMSE table), runs.csv
+(one line per run, all numbers, including pose_coverage, resets,
+time_to_initialize_s (-1: never) and scale_error_percent: how much longer the
 estimate is than the ground truth from a Sim(3) fit, whatever --align says),
 results.json (all numbers and the alignment used)
 and plots/*.png (trajectory top view and ATE over time per run, ATE per
@@ -97,6 +117,16 @@ def build_parser():
                    help="fewer (matched) poses than this is a failure (default 10)")
     p.add_argument("--fail-ratio", type=float, default=0.10, metavar="F",
                    help="ATE RMSE above F x path length is a failure (default 0.10)")
+    p.add_argument("--min-coverage", type=float, default=0.95, metavar="F",
+                   help="poses for less than this fraction of the sequence's time after "
+                        "its first --skip-start seconds is a failure (default 0.95; 0 turns "
+                        "the rule off)")
+    p.add_argument("--skip-start", type=float, default=3.0, metavar="S",
+                   help="seconds at the start of the ground truth that pose coverage "
+                        "ignores (initialization; default 3.0)")
+    p.add_argument("--allow-resets", action="store_true",
+                   help='do not count a run whose summary.json has "resets" > 0 as a '
+                        "failure (by default it is one)")
     p.add_argument("--rpe-delta", type=float, default=1.0, metavar="M",
                    help="RPE over pose pairs this many metres apart (default 1.0)")
     p.add_argument("--mask-tol-ms", type=float, default=1.0, metavar="MS",
@@ -140,7 +170,10 @@ def evaluate_run(path, args, gt_cache):
         "path": path, "mode": info.mode, "row": info.mode,
         "sequence": info.column[0], "level": info.column[1],
         "layout": info.layout, "seed": info.seed, "summary": info.summary,
+        "scenario": info.scenario,
         "ground_truth": info.gt_path or None, "status": "n/a", "reason": "",
+        "pose_coverage": None, "resets": resets_of(info.summary),
+        "time_to_initialize_s": number_or_none(info.summary.get("time_to_initialize_s")),
         "trajectory": None, "masks": None,
     }
     reasons = []
@@ -157,6 +190,9 @@ def evaluate_run(path, args, gt_cache):
         failed = True
         why = info.summary.get("runner_error") or ""
         reasons.append(f"runner exited with code {code}" + (f" ({why})" if why else ""))
+    if rec["resets"] and not args.allow_resets:
+        failed = True
+        reasons.append(reset_reason(rec["resets"], info.summary.get("reset_reasons")))
 
     traj = None
     if not os.path.isfile(info.trajectory_path):
@@ -186,8 +222,11 @@ def evaluate_run(path, args, gt_cache):
                 result = evaluate_trajectory(
                     traj, gt, alignment=args.align, max_dt=args.max_dt,
                     min_poses=args.min_poses, fail_ratio=args.fail_ratio,
-                    rpe_delta=args.rpe_delta, sync_method=args.sync)
+                    rpe_delta=args.rpe_delta, sync_method=args.sync,
+                    skip_start=args.skip_start,
+                    min_coverage=args.min_coverage if args.min_coverage > 0 else None)
                 rec["trajectory"] = result.to_json()
+                rec["pose_coverage"] = rec["trajectory"]["pose_coverage"]
                 if not result.ok:
                     failed = True
                 if result.reason:
@@ -203,6 +242,36 @@ def evaluate_run(path, args, gt_cache):
     rec["reason"] = "; ".join(reasons)
     rec["masks"] = evaluate_masks(info, args)
     return rec, result
+
+
+def number_or_none(value):
+    """A finite float, else None (absent, null, text)."""
+    if isinstance(value, bool):
+        return None
+    try:
+        value = float(value)
+    except (TypeError, ValueError):
+        return None
+    return value if math.isfinite(value) else None
+
+
+def resets_of(summary):
+    """summary.json "resets" as an int, None if absent or not a number."""
+    value = number_or_none((summary or {}).get("resets"))
+    return None if value is None else int(value)
+
+
+def reset_reason(count, reasons, shown=3):
+    """'1 reset (position jump of 2.46 m in one solve)'; several reasons are
+    joined with ' | ', at most `shown` of them."""
+    text = f"{count} reset{'' if count == 1 else 's'}"
+    if not isinstance(reasons, (list, tuple)):
+        reasons = [reasons] if reasons else []
+    reasons = [str(r).strip() for r in reasons if str(r).strip()]
+    if reasons:
+        more = len(reasons) - shown
+        text += " (" + " | ".join(reasons[:shown]) + (f" | {more} more" if more > 0 else "") + ")"
+    return text
 
 
 def evaluate_masks(info, args):
@@ -298,6 +367,81 @@ def ratio_to_off_table(records):
     return table
 
 
+def failures_table(records):
+    """Failed runs out of runs per cell ('1/3'; n/a runs count as runs)."""
+    table = Table("Failed runs / runs (see the failure rule in --help; reasons under Notes)")
+    for (row, col), group in repeats.group_cells(records).items():
+        failed = sum(r["status"] == "fail" for r in group)
+        table.set(row, col, f"{failed}/{len(group)}")
+    return table
+
+
+def init_time(rec):
+    """summary.json time_to_initialize_s; +inf for a run that never
+    initialized (-1 or "initialized": false); None if unknown."""
+    summary = rec.get("summary") or {}
+    value = rec.get("time_to_initialize_s")
+    if summary.get("initialized") is False or (value is not None and value < 0):
+        return math.inf
+    return value
+
+
+def init_time_table(records):
+    """Median over repeats of the time to initialize; 'never' when most runs
+    did not initialize. Cells without any figure are left out."""
+    table = Table("Time to initialize [s] (median over repeats; never: did not initialize)")
+    for (row, col), group in repeats.group_cells(records).items():
+        values = [v for v in (init_time(r) for r in group) if v is not None]
+        if not values:
+            continue
+        value = repeats.median(values)
+        text = "never" if math.isinf(value) else fmt(value, 2)
+        finite = [v for v in values if math.isfinite(v)]
+        if len(group) > 1:
+            never = len(values) - len(finite)
+            spread = f"{min(finite):.2f}-{max(finite):.2f}, " if len(finite) > 1 else ""
+            text += f" ({spread}{len(values)} runs" + (f", {never} never" if never else "") + ")"
+        table.set(row, col, text)
+    return table
+
+
+ALL_LEVELS = "all levels"
+
+
+def geomean_table(records):
+    """Per mode and level (and over all levels), the geometric mean over
+    sequences of the per-sequence median ATE RMSE, over the sequences whose
+    median did not fail, with the 90 % bootstrap interval over sequences and
+    repeats; failed sequences are counted beside it. Only where a mode has
+    two or more sequences."""
+    level_pct = round(100 * repeats.BOOTSTRAP_LEVEL)
+    table = Table(f"ATE RMSE [m], geometric mean over sequences "
+                  f"[{level_pct} % bootstrap interval] (failed sequences left out, counted)")
+    groups = {}
+    for (row, col), group in repeats.group_cells(records).items():
+        if col[0] == GEOMEAN_COLUMN:
+            continue
+        values = repeats.run_values(group, ate_rmse)
+        if not values:
+            continue  # n/a: cannot be judged
+        groups.setdefault((row, col[1]), []).append(values)
+        groups.setdefault((row, ALL_LEVELS), []).append(values)
+    levels = {level for (_, level) in groups if level != ALL_LEVELS}
+    for (row, level), seqs in groups.items():
+        if len(seqs) < 2 or (level == ALL_LEVELS and len(levels) < 2):
+            continue
+        point, interval, n_ok, n_failed = repeats.geomean_over_sequences(seqs)
+        n_seq = n_ok + n_failed
+        if point is None:
+            text = f"fail ({n_failed} of {n_seq} seq failed)"
+        else:
+            text = fmt(point, 3) + repeats.interval_text(interval, 3)
+            text += (f" ({n_ok} of {n_seq} seq, {n_failed} failed)" if n_failed
+                     else f" ({n_seq} seq)")
+        table.set(row, ("", level), text)
+    return table
+
+
 def build_tables(records, alignment):
     tables = {}
     cells = repeats.group_cells(records)
@@ -311,6 +455,13 @@ def build_tables(records, alignment):
     ratio = ratio_to_off_table(records)
     if ratio.cells:
         tables["ate_ratio_to_off"] = ratio
+    geo = geomean_table(records)
+    if geo.cells:
+        tables["ate_geomean"] = geo
+    tables["failures"] = failures_table(records)
+    init = init_time_table(records)
+    if init.cells:
+        tables["time_to_initialize"] = init
     masked = {k: [r for r in g if r["masks"]] for k, g in cells.items()}
     masked = {k: g for k, g in masked.items() if g}
 
@@ -390,10 +541,10 @@ def make_plots(out_dir, records, results, alignment):
 
 
 RUNS_CSV_COLUMNS = (
-    "path", "mode", "sequence", "level", "layout", "seed", "start_s", "initialized", "resets",
-    "status", "ate_rmse",
+    "path", "mode", "sequence", "level", "layout", "scenario", "seed", "start_s", "initialized",
+    "time_to_initialize_s", "resets", "status", "ate_rmse",
     "ate_mean", "ate_max", "ate_percent", "path_length", "n_est", "n_matched",
-    "coverage", "rpe_trans_rmse", "rpe_rot_rmse_deg", "scale_error_percent", "dynamicity_auc",
+    "coverage", "pose_coverage", "rpe_trans_rmse", "rpe_rot_rmse_deg", "scale_error_percent", "dynamicity_auc",
     "median_weight_moving", "median_weight_static", "median_dynamicity_moving",
     "median_dynamicity_static", "weight_auc", "reason")
 
@@ -406,14 +557,16 @@ def runs_csv_row(r):
     w = m.get("weights") or {}
     values = {
         "path": r["path"], "mode": r["mode"], "sequence": r["sequence"],
-        "level": r["level"], "layout": r["layout"], "seed": r["seed"],
-        "start_s": repeats.start_of(r),
+        "level": r["level"], "layout": r["layout"], "scenario": r.get("scenario"),
+        "seed": r["seed"], "start_s": repeats.start_of(r),
         "initialized": (r["summary"] or {}).get("initialized"),
-        "resets": (r["summary"] or {}).get("resets"),
+        "time_to_initialize_s": r.get("time_to_initialize_s"),
+        "resets": r.get("resets"),
         "status": r["status"], "ate_rmse": ate.get("rmse"), "ate_mean": ate.get("mean"),
         "ate_max": ate.get("max"), "ate_percent": t.get("ate_percent"),
         "path_length": t.get("path_length"), "n_est": t.get("n_est"),
         "n_matched": t.get("n_matched"), "coverage": t.get("coverage"),
+        "pose_coverage": r.get("pose_coverage"),
         "rpe_trans_rmse": t.get("rpe_trans_rmse"),
         "rpe_rot_rmse_deg": t.get("rpe_rot_rmse_deg"),
         "scale_error_percent": t.get("scale_error_percent"), "dynamicity_auc": d.get("auc"),
@@ -464,7 +617,9 @@ def write_outputs(out_dir, records, tables, args):
         "alignment": {"method": args.align, "description": ALIGNMENTS[args.align],
                       "correct_scale": args.align == "sim3"},
         "settings": {"sync": args.sync, "max_dt": args.max_dt, "min_poses": args.min_poses,
-                     "fail_ratio": args.fail_ratio, "rpe_delta_m": args.rpe_delta,
+                     "fail_ratio": args.fail_ratio, "min_coverage": args.min_coverage,
+                     "skip_start_s": args.skip_start, "allow_resets": args.allow_resets,
+                     "rpe_delta_m": args.rpe_delta,
                      "mask_tol_ms": args.mask_tol_ms, "gt": args.gt, "masks": args.masks},
         "runs": records,
         "tables": {k: t.grid() for k, t in tables.items()},
@@ -476,7 +631,12 @@ def write_outputs(out_dir, records, tables, args):
 
 
 def main(argv=None):
-    args = build_parser().parse_args(argv)
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if not 0.0 <= args.min_coverage <= 1.0:
+        parser.error("--min-coverage must be between 0 and 1")
+    if not (args.skip_start >= 0.0 and math.isfinite(args.skip_start)):
+        parser.error("--skip-start must be 0 or more seconds")
     if args.gt and not os.path.isfile(args.gt):
         error(f"{args.gt}: ground-truth file not found")
         return 1
@@ -504,6 +664,8 @@ def main(argv=None):
             error(f"{path}: evaluation failed: {type(e).__name__}: {e}")
             rec = {"path": path, "mode": os.path.basename(path), "row": os.path.basename(path),
                    "sequence": "-", "level": "-", "layout": "", "seed": None,
+                   "scenario": "", "pose_coverage": None, "resets": None,
+                   "time_to_initialize_s": None,
                    "summary": {}, "ground_truth": None, "status": "n/a",
                    "reason": f"evaluation failed: {e}", "trajectory": None, "masks": None}
             res = None

@@ -1,5 +1,6 @@
-"""Trajectory accuracy with evo: association, alignment, ATE, RPE and the
-failure rule (too few poses, or ATE RMSE above a fraction of the path).
+"""Trajectory accuracy with evo: association, alignment, ATE, RPE, pose-time
+coverage and the trajectory's part of the failure rule (too few poses, ATE
+RMSE above a fraction of the path, or poses for too little of the sequence).
 
 Alignments:
   se3    -- Umeyama rotation + translation, no scale (stereo / VI, metric)
@@ -32,6 +33,11 @@ class TrajectoryResult:
     n_gt: int = 0
     n_matched: int = 0
     coverage: float = 0.0          # matched time span / ground-truth span
+    # fraction of [gt start + skip_start, gt end] within reach of a pose (see
+    # pose_coverage); NaN when that range is empty
+    pose_coverage: float = float("nan")
+    pose_coverage_skip_s: float = 0.0
+    pose_gap_tolerance_s: float = float("nan")
     path_length: float = 0.0       # ground truth over the matched poses [m]
     ate: dict = field(default_factory=dict)   # rmse, mean, median, std, min, max [m]
     ate_percent: float = float("nan")
@@ -57,7 +63,10 @@ class TrajectoryResult:
         return {
             "ok": self.ok, "reason": self.reason,
             "n_est": self.n_est, "n_gt": self.n_gt, "n_matched": self.n_matched,
-            "coverage": _num(self.coverage), "path_length": _num(self.path_length),
+            "coverage": _num(self.coverage), "pose_coverage": _num(self.pose_coverage),
+            "pose_coverage_skip_s": _num(self.pose_coverage_skip_s),
+            "pose_gap_tolerance_s": _num(self.pose_gap_tolerance_s),
+            "path_length": _num(self.path_length),
             "ate": {k: _num(v) for k, v in self.ate.items()},
             "ate_percent": _num(self.ate_percent),
             "rpe_delta_m": _num(self.rpe_delta_m),
@@ -116,26 +125,98 @@ def scale_error_percent(est, ref):
 
 SYNC_METHODS = ("nearest", "interpolate")
 
+# Pose-time coverage: the time between two consecutive poses counts as
+# covered only if they are at most this far apart: max(GAP_MIN_S,
+# GAP_SPACINGS x the median spacing of the estimate).
+GAP_MIN_S = 0.5
+GAP_SPACINGS = 3.0
+
+
+def gap_tolerance(stamps):
+    """Largest gap between consecutive poses that still counts as covered [s]."""
+    diffs = np.diff(np.sort(np.asarray(stamps, dtype=float)))
+    diffs = diffs[diffs > 0]
+    spacing = float(np.median(diffs)) if diffs.size else 0.0
+    return max(GAP_MIN_S, GAP_SPACINGS * spacing)
+
+
+def pose_coverage(stamps, gt_start, gt_end, skip_start=3.0, tolerance=None):
+    """Fraction of the time range [gt_start + skip_start, gt_end] that is within
+    reach of an estimated pose: the time between consecutive pose stamps
+    counts where they are at most `tolerance` apart (default gap_tolerance
+    of the stamps); before the first pose and after the last nothing counts,
+    so a late start, an early end and a gap in the middle (e.g. after a
+    reset) all lower it. NaN if the range is empty (sequence shorter than
+    skip_start)."""
+    lo, hi = float(gt_start) + float(skip_start), float(gt_end)
+    if not hi > lo:
+        return float("nan")
+    t = np.sort(np.asarray(stamps, dtype=float))
+    if t.size < 2:
+        return 0.0
+    tol = gap_tolerance(t) if tolerance is None else float(tolerance)
+    a, b = t[:-1], t[1:]
+    near = (b - a) <= tol
+    covered = np.clip(b[near], lo, hi) - np.clip(a[near], lo, hi)
+    return float(min(1.0, np.sum(covered) / (hi - lo)))
+
+
+def percent_below(value, limit):
+    """100 x value as text, rounded so that it does not read as reaching
+    100 x limit when it is below it (0.9496 against 0.95: '94.9')."""
+    text = f"{100 * value:.0f}"
+    if value < limit and float(text) >= 100 * limit:
+        text = f"{math.floor(1000 * value) / 10:.1f}"
+    return text
+
+
+def coverage_reason(coverage, min_coverage, skip_start):
+    """The failure reason of a run with poses for too little of the sequence."""
+    after = f" after its first {skip_start:g} s" if skip_start > 0 else ""
+    return (f"poses for {percent_below(coverage, min_coverage)} % of the sequence{after} "
+            f"(< {100 * min_coverage:g} %)")
+
 
 def evaluate_trajectory(est_tum, gt_tum, alignment="se3", max_dt=0.01,
                         min_poses=10, fail_ratio=0.10, rpe_delta=1.0,
-                        sync_method="nearest"):
+                        sync_method="nearest", skip_start=3.0, min_coverage=None):
     """Compare one estimated trajectory with the ground truth.
 
     Never raises for a bad trajectory: the result then has ok=False and a
     reason. The run fails if it has fewer than min_poses poses (in the file
     or matched to the ground truth within max_dt seconds), or if its ATE RMSE
     exceeds fail_ratio times the ground-truth path length over the matched
-    poses. sync_method "nearest" pairs poses with the nearest stamp,
-    "interpolate" resamples the denser trajectory at the stamps of the
-    sparser one (for 1 Hz ground truth such as ECMD's gt.txt).
+    poses, or (with min_coverage set) if its pose_coverage after the first
+    skip_start seconds of the ground truth is below min_coverage.
+    sync_method "nearest" pairs poses with the nearest stamp, "interpolate"
+    resamples the denser trajectory at the stamps of the sparser one (for
+    1 Hz ground truth such as ECMD's gt.txt).
     """
-    from evo.core import metrics, sync
-    from evo.core.units import Unit
-
     res = TrajectoryResult(n_est=len(est_tum), n_gt=len(gt_tum))
     if len(gt_tum) < 2:
         raise InputError(f"{gt_tum.path}: ground truth has fewer than 2 poses")
+    res.pose_coverage_skip_s = float(skip_start)
+    if res.n_est:
+        res.pose_gap_tolerance_s = gap_tolerance(est_tum.stamps)
+    res.pose_coverage = pose_coverage(est_tum.stamps, gt_tum.stamps[0], gt_tum.stamps[-1],
+                                      skip_start, res.pose_gap_tolerance_s)
+    _compare(res, est_tum, gt_tum, alignment, max_dt, min_poses, fail_ratio, rpe_delta,
+             sync_method)
+    # Only a run that got an ATE: otherwise its reason already says it all.
+    if (min_coverage is not None and res.n_matched >= min_poses
+            and math.isfinite(res.pose_coverage) and res.pose_coverage < min_coverage):
+        res.ok = False
+        why = coverage_reason(res.pose_coverage, min_coverage, skip_start)
+        res.reason = f"{res.reason}; {why}" if res.reason else why
+    return res
+
+
+def _compare(res, est_tum, gt_tum, alignment, max_dt, min_poses, fail_ratio, rpe_delta,
+             sync_method):
+    """ATE / RPE part of evaluate_trajectory, filling in res."""
+    from evo.core import metrics, sync
+    from evo.core.units import Unit
+
     if res.n_est == 0:
         res.reason = "trajectory is empty"
         return res

@@ -150,3 +150,36 @@ def interval_text(interval, digits=2):
         return ""
     lo, hi = (("fail" if math.isinf(v) else f"{v:.{digits}f}") for v in interval)
     return f" [{lo}-{hi}]"
+
+
+def geomean_over_sequences(sequences, draws=BOOTSTRAP_DRAWS, level=BOOTSTRAP_LEVEL, seed=1):
+    """Geometric mean over sequences of their median (each sequence a list of
+    run values, +inf for a failed run), over the sequences whose median did
+    not fail. Returns (geometric mean or None if all failed, bootstrap
+    interval or None, sequences used, sequences failed). The central `level`
+    interval resamples the sequences and, within each, its runs, with
+    replacement; it needs BOOTSTRAP_MIN_RUNS sequences or more.
+    Deterministic for a given seed."""
+    def stat(seqs):
+        medians = [median(v) for v in seqs if v]
+        ok = [m for m in medians if m is not None and math.isfinite(m)]
+        return (geomean(ok) if ok else None), len(ok), len(medians) - len(ok)
+
+    sequences = [list(v) for v in sequences if v]
+    point, n_ok, n_failed = stat(sequences)
+    if point is None or len(sequences) < BOOTSTRAP_MIN_RUNS:
+        return point, None, n_ok, n_failed
+    rng = random.Random(seed)
+    stats = []
+    for _ in range(draws):
+        drawn = [sequences[rng.randrange(len(sequences))] for _ in sequences]
+        value, _, _ = stat([rng.choices(v, k=len(v)) for v in drawn])
+        if value is not None and not math.isnan(value):
+            stats.append(value)
+    if not stats:
+        return point, None, n_ok, n_failed
+    stats.sort()
+    tail = (1.0 - level) / 2.0
+    lo = stats[int(math.floor(tail * (len(stats) - 1)))]
+    hi = stats[int(math.ceil((1.0 - tail) * (len(stats) - 1)))]
+    return point, (lo, hi), n_ok, n_failed

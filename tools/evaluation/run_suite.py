@@ -6,6 +6,7 @@ Standard library only, so it runs with any python3 >= 3.8.
 import argparse
 import json
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -18,6 +19,14 @@ MODES = ("off", "residual", "events")
 REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 DEFAULT_OFFLINE = os.path.join(REPO, "build", "devel", "lib", "e2vins", "e2vins_offline")
 EVALUATE = os.path.join(REPO, "tools", "evaluate")
+DEFAULT_SIM = os.path.join(REPO, "tools", "e2vins_sim")
+# e2vins_sim's --layout, --level and --scenario choices
+SIM_LAYOUTS = ("ecmd", "viode")
+SIM_LEVELS = ("none", "low", "mid", "high")
+SIM_SCENARIOS = ("street", "movers_from_start", "junction_stop")
+# Seeds below this tune the system, seeds from it on are held out to measure
+# the targets (--tuning / --heldout).
+HELDOUT_MIN_SEED = 1000
 GT_NAMES = ("groundtruth.txt", "gt.txt")
 # files the runner writes; removed before a run so that stale results of an
 # earlier run can never be mistaken for the new one
@@ -46,23 +55,44 @@ OUT/<seq name>/<mode> and the others in OUT/<seq name>/<mode>_r<k>. One
 monocular run is one sample: a start one frame later publishes other frames
 and finds other corners, and on our simulated sequences that alone changes
 the ATE of mode off by up to 6x. tools/evaluate then shows the median and
-range of each sequence x mode, and ratios between medians."""
+range of each sequence x mode, and ratios between medians.
+
+Generate and run: instead of (or besides) --sequences, --generate makes the
+sequences with the simulator first, one per layout x scenario x level x seed
+(--layouts, --scenarios, --levels, --seeds, --duration):
+
+  tools/e2vins_sim --layout L --level V --seed N --duration D --scenario S \\
+      --out DATA/<L>_<S>_<V>_s<N>
+
+(DATA is --data, default OUT/data; simulator output in DATA/<name>/sim.log,
+one progress line per sequence). A sequence folder that already has
+sequence.bag and config/e2vins.yaml is kept, not made again. tools/evaluate
+names its column "<L>_<S>_s<N> <V>", e.g. "ecmd_junction_stop_s1000 high".
+
+Seed protocol: seeds below 1000 are for tuning, seeds from 1000 on are held
+out to measure the targets. --heldout (implies --generate when --seeds is
+given) refuses any seed below 1000, --tuning any seed from 1000 on; both also
+check the seeds of --sequences (meta.json "seed", else the folder's s<N>)."""
 
 EPILOG = """\
 example:
   tools/run_suite --sequences data/ecmd_none_s1 data/ecmd_high_s1 \\
       --modes off,residual,events --out results --evaluate
+  tools/run_suite --heldout --layouts ecmd,viode --levels none,high \\
+      --scenarios street,movers_from_start,junction_stop --seeds 1000-1004 \\
+      --duration 30 --repeats 3 --out results/heldout --evaluate
 
 exit status: 0 if every run exited 0 (and evaluate succeeded with
---evaluate), 1 if some run or the evaluation failed, 2 on bad arguments
-(e.g. a missing runner or sequence file)."""
+--evaluate), 1 if some run, the generation of a sequence or the evaluation
+failed, 2 on bad arguments (e.g. a missing runner or sequence file, or a
+seed on the wrong side of the --heldout / --tuning split)."""
 
 
 def build_parser():
     p = argparse.ArgumentParser(prog=PROG, description=DESCRIPTION, epilog=EPILOG,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--sequences", nargs="+", required=True, metavar="DIR",
-                   help="sequence folder(s), e.g. the simulator's output")
+    p.add_argument("--sequences", nargs="+", default=[], metavar="DIR",
+                   help="sequence folder(s), e.g. the simulator's output (or use --generate)")
     p.add_argument("--modes", default=",".join(MODES),
                    help="comma-separated dynamicity modes (default off,residual,events)")
     p.add_argument("--out", required=True, metavar="OUT", help="output folder")
@@ -90,6 +120,33 @@ def build_parser():
                    help="run tools/evaluate on the results (into OUT/eval)")
     p.add_argument("--dry-run", action="store_true",
                    help="print the commands, run nothing")
+    g = p.add_argument_group("generate the sequences with the simulator")
+    g.add_argument("--generate", action="store_true",
+                   help="make the sequences of --layouts x --scenarios x --levels x --seeds "
+                        "that are missing, then run them")
+    g.add_argument("--layouts", default="ecmd", metavar="L,..",
+                   help=f"comma-separated, of {', '.join(SIM_LAYOUTS)} (default ecmd)")
+    g.add_argument("--levels", default=",".join(SIM_LEVELS), metavar="V,..",
+                   help=f"comma-separated, of {', '.join(SIM_LEVELS)} (default all)")
+    g.add_argument("--scenarios", default="street", metavar="S,..",
+                   help=f"comma-separated, of {', '.join(SIM_SCENARIOS)} (default street)")
+    g.add_argument("--seeds", metavar="N,..",
+                   help="seeds as a list and/or inclusive ranges, e.g. 1000-1004 or 3,7,10-12")
+    g.add_argument("--duration", type=float, default=30.0, metavar="SEC",
+                   help="sequence length (default 30 s)")
+    g.add_argument("--data", metavar="DIR",
+                   help="folder of the generated sequences (default OUT/data)")
+    g.add_argument("--sim", default=DEFAULT_SIM, metavar="PATH",
+                   help=f"simulator (default {os.path.relpath(DEFAULT_SIM, REPO)})")
+    g.add_argument("--sim-arg", action="append", default=[], metavar="ARG",
+                   help="extra argument for the simulator (repeatable), e.g. --sim-arg=--stereo")
+    split = g.add_mutually_exclusive_group()
+    split.add_argument("--heldout", action="store_true",
+                       help=f"held-out protocol: refuse seeds below {HELDOUT_MIN_SEED} "
+                            "(implies --generate with --seeds)")
+    split.add_argument("--tuning", action="store_true",
+                       help=f"tuning protocol: refuse seeds of {HELDOUT_MIN_SEED} and above "
+                            "(implies --generate with --seeds)")
     return p
 
 
@@ -123,18 +180,165 @@ class Job:
         return f"{self.seq_name}/{self.mode}" + (f"_r{self.repeat}" if self.repeat else "")
 
 
-def check_sequences(seq_dirs):
-    """(list of (abs dir, name), list of problems)."""
+def parse_seeds(text):
+    """'1000-1004' / '3,7,10-12' -> [ints] in order, without repeats.
+    Raises ValueError with the offending part."""
+    seeds = []
+    for part in (text or "").split(","):
+        part = part.strip()
+        if not part:
+            continue
+        m = re.fullmatch(r"(\d+)(?:\s*-\s*(\d+))?", part)
+        if not m:
+            raise ValueError(f"--seeds: {part!r} is not a seed or a range such as 1000-1004")
+        lo = int(m.group(1))
+        hi = int(m.group(2)) if m.group(2) is not None else lo
+        if hi < lo:
+            raise ValueError(f"--seeds: range {part!r} runs backwards")
+        seeds.extend(range(lo, hi + 1))
+    if not seeds:
+        raise ValueError("--seeds: no seed given")
+    return list(dict.fromkeys(seeds))
+
+
+def parse_choices(text, choices, option):
+    values = [v.strip() for v in text.split(",") if v.strip()]
+    bad = [v for v in values if v not in choices]
+    if bad or not values:
+        raise ValueError(f"{option}: unknown value(s) {', '.join(bad) or '(none)'}; "
+                         f"choose from {', '.join(choices)}")
+    return list(dict.fromkeys(values))
+
+
+def sequence_folder_name(layout, scenario, level, seed):
+    """<layout>_<scenario>_<level>_s<seed>, which tools/evaluate reads as
+    sequence <layout>_<scenario>_s<seed>, level <level>."""
+    return f"{layout}_{scenario}_{level}_s{seed}"
+
+
+def split_problems(seeds, heldout=False, tuning=False):
+    """Why the (seed, where) pairs break the --heldout / --tuning split ([] if
+    they do not); where names the sequence, a seed of None is unknown."""
+    if not (heldout or tuning):
+        return []
+    problems = []
+    for seed, where in seeds:
+        if seed is None:
+            problems.append(f"{where}: seed unknown (no meta.json \"seed\", no s<N> in the "
+                            f"name); --{'heldout' if heldout else 'tuning'} needs it")
+        elif heldout and seed < HELDOUT_MIN_SEED:
+            problems.append(f"{where}: seed {seed} is a tuning seed (< {HELDOUT_MIN_SEED}); "
+                            f"--heldout takes seeds {HELDOUT_MIN_SEED} and above")
+        elif tuning and seed >= HELDOUT_MIN_SEED:
+            problems.append(f"{where}: seed {seed} is held out (>= {HELDOUT_MIN_SEED}); "
+                            f"--tuning takes seeds below {HELDOUT_MIN_SEED}")
+    return problems
+
+
+def sequence_seed(seq_dir):
+    """The seed of a sequence folder: meta.json "seed", else an s<N> token of
+    its name, else None."""
+    try:
+        with open(os.path.join(seq_dir, "meta.json"), "r", encoding="utf-8") as f:
+            seed = json.load(f).get("seed")
+        if isinstance(seed, int) and not isinstance(seed, bool):
+            return seed
+    except (OSError, ValueError, AttributeError):
+        pass
+    name = os.path.basename(os.path.normpath(seq_dir))
+    found = [int(t[1:]) for t in re.split(r"[_\-]", name) if re.fullmatch(r"s\d+", t)]
+    return found[-1] if found else None
+
+
+class Generation:
+    """One sequence to make with the simulator (or kept: exists)."""
+
+    def __init__(self, name, seq_dir, cmd):
+        self.name, self.seq_dir, self.cmd = name, seq_dir, cmd
+        self.exists = all(os.path.isfile(os.path.join(seq_dir, rel))
+                          for rel in ("sequence.bag", os.path.join("config", "e2vins.yaml")))
+        self.rc = None
+        self.seconds = 0.0
+
+    @property
+    def log_path(self):
+        return os.path.join(self.seq_dir, "sim.log")
+
+
+def plan_generation(args, layouts, scenarios, levels, seeds):
+    data = os.path.abspath(args.data or os.path.join(args.out, "data"))
+    sim = os.path.abspath(args.sim)
+    plan = []
+    for layout in layouts:
+        for scenario in scenarios:
+            for level in levels:
+                for seed in seeds:
+                    name = sequence_folder_name(layout, scenario, level, seed)
+                    seq_dir = os.path.join(data, name)
+                    cmd = [sim, "--layout", layout, "--level", level, "--seed", str(seed),
+                           "--duration", f"{args.duration:g}", "--scenario", scenario,
+                           "--out", seq_dir] + list(args.sim_arg)
+                    plan.append(Generation(name, seq_dir, cmd))
+    return plan
+
+
+def generate_sequences(plan, stream=sys.stderr):
+    """Run the simulator for the missing sequences, one progress line each.
+    Returns the failed Generation or None. A failed one loses its bag and
+    config so that it is made again next time."""
+    todo = [g for g in plan if not g.exists]
+    start = time.monotonic()
+    for k, gen in enumerate(todo, 1):
+        os.makedirs(gen.seq_dir, exist_ok=True)
+        if stream.isatty():
+            stream.write(f"{PROG}: generating {k}/{len(todo)} {gen.name} ...")
+            stream.flush()
+        t0 = time.monotonic()
+        with open(gen.log_path, "w", encoding="utf-8") as log:
+            log.write("$ " + " ".join(gen.cmd) + "\n")
+            log.flush()
+            try:
+                gen.rc = subprocess.call(gen.cmd, stdout=log, stderr=subprocess.STDOUT,
+                                         stdin=subprocess.DEVNULL)
+            except OSError as e:
+                gen.rc = 127
+                log.write(f"cannot start {gen.cmd[0]}: {e.strerror}\n")
+        gen.seconds = time.monotonic() - t0
+        elapsed = time.monotonic() - start
+        eta = elapsed / k * (len(todo) - k)
+        if stream.isatty():
+            stream.write("\r\033[K")
+        if gen.rc != 0:
+            for rel in ("sequence.bag", os.path.join("config", "e2vins.yaml")):
+                p = os.path.join(gen.seq_dir, rel)
+                if os.path.isfile(p):
+                    os.remove(p)
+            last = last_log_line(gen.log_path)
+            stream.write(f"{PROG}: sequence {k}/{len(todo)} {gen.name}: FAILED (exit code "
+                         f"{gen.rc}{': ' + last if last else ''}; log {gen.log_path})\n")
+            stream.flush()
+            return gen
+        stream.write(f"{PROG}: sequence {k}/{len(todo)} {gen.name}: generated in "
+                     f"{gen.seconds:.1f} s  elapsed {hms(elapsed)}  ETA {hms(eta)}\n")
+        stream.flush()
+    return None
+
+
+def check_sequences(seq_dirs, pending=()):
+    """(list of (abs dir, name), list of problems); folders in `pending` are
+    yet to be generated and only checked for name clashes."""
     seqs, problems, names = [], [], {}
+    pending = {os.path.abspath(d) for d in pending}
     for d in seq_dirs:
         d = os.path.abspath(d)
         name = os.path.basename(os.path.normpath(d))
-        if not os.path.isdir(d):
-            problems.append(f"{d}: sequence folder not found")
-            continue
-        for rel in (os.path.join("config", "e2vins.yaml"), "sequence.bag"):
-            if not os.path.isfile(os.path.join(d, rel)):
-                problems.append(f"{os.path.join(d, rel)}: not found")
+        if d not in pending:
+            if not os.path.isdir(d):
+                problems.append(f"{d}: sequence folder not found")
+                continue
+            for rel in (os.path.join("config", "e2vins.yaml"), "sequence.bag"):
+                if not os.path.isfile(os.path.join(d, rel)):
+                    problems.append(f"{os.path.join(d, rel)}: not found")
         if name in names:
             problems.append(f"{d}: same folder name as {names[name]} "
                             "(the output folder would be shared)")
@@ -363,6 +567,30 @@ def shell_quote(args):
     return " ".join(shlex.quote(a) for a in args)
 
 
+def generation_plan(args):
+    """(plan or [], problems) from the generation options."""
+    generate = args.generate or ((args.heldout or args.tuning) and args.seeds is not None)
+    if not generate:
+        if args.seeds is not None:
+            return [], ["--seeds needs --generate (or --heldout / --tuning)"]
+        return [], []
+    if args.seeds is None:
+        return [], ["--generate needs --seeds, e.g. --seeds 1000-1004"]
+    try:
+        seeds = parse_seeds(args.seeds)
+        layouts = parse_choices(args.layouts, SIM_LAYOUTS, "--layouts")
+        levels = parse_choices(args.levels, SIM_LEVELS, "--levels")
+        scenarios = parse_choices(args.scenarios, SIM_SCENARIOS, "--scenarios")
+    except ValueError as e:
+        return [], [str(e)]
+    if not args.duration > 0:
+        return [], ["--duration must be above 0 seconds"]
+    problems = split_problems([(n, f"--seeds {n}") for n in seeds], args.heldout, args.tuning)
+    if problems:
+        return [], problems
+    return plan_generation(args, layouts, scenarios, levels, seeds), []
+
+
 def main(argv=None):
     args = build_parser().parse_args(argv)
     try:
@@ -379,10 +607,22 @@ def main(argv=None):
     if args.repeats > 1 and not args.start_step > 0:
         error("--start-step must be above 0 with --repeats")
         return 2
-    seqs, problems = check_sequences(args.sequences)
+    plan, problems = generation_plan(args)
+    if not problems and not plan and not args.sequences:
+        problems = ["give --sequences DIR.. or --generate (--heldout / --tuning) with --seeds"]
+    problems += split_problems([(sequence_seed(d), d) for d in args.sequences],
+                               args.heldout, args.tuning)
+    if problems:
+        for p in problems:
+            error(p)
+        return 2
+    pending = [g.seq_dir for g in plan if not g.exists]
+    seqs, problems = check_sequences(list(args.sequences) + [g.seq_dir for g in plan], pending)
     if not (os.path.isfile(args.offline) and os.access(args.offline, os.X_OK)):
         problems.insert(0, f"offline runner not found or not executable: {args.offline} "
                            "(build the package first, e.g. `make`, or pass --offline PATH)")
+    if pending and not (os.path.isfile(args.sim) and os.access(args.sim, os.X_OK)):
+        problems.insert(0, f"simulator not found or not executable: {args.sim} (pass --sim PATH)")
     if problems:
         for p in problems:
             error(p)
@@ -390,10 +630,31 @@ def main(argv=None):
             return 2
     jobs = make_jobs(seqs, modes, args)
     if args.dry_run:
+        for g in plan:
+            if not g.exists:
+                print(shell_quote(g.cmd))
         for j in jobs:
             print(shell_quote(j.cmd))
         print(shell_quote(evaluate_command(args, jobs, [])))
         return 0 if not problems else 2
+
+    if len(pending) < len(plan):
+        print(f"{PROG}: {len(plan) - len(pending)} of {len(plan)} sequence(s) exist, kept",
+              file=sys.stderr)
+    if pending:
+        try:
+            failed_gen = generate_sequences(plan)
+        except KeyboardInterrupt:
+            error("interrupted while generating the sequences")
+            return 130
+        if failed_gen is not None:
+            error(f"{failed_gen.name}: the simulator failed; nothing was run")
+            return 1
+        seqs, problems = check_sequences([d for d, _ in seqs])
+        if problems:
+            for p in problems:
+                error(p)
+            return 1
 
     masks_dirs = []
     for seq_dir, name in seqs:

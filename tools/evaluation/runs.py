@@ -3,8 +3,13 @@ truth and motion masks are.
 
 A run folder holds `trajectory_tum.txt` and optionally `summary.json`,
 `weights.csv` and `dynamicity/`. Labels come from summary.json ("mode",
-"sequence", "level", "layout", "seed") and otherwise from the folder names,
-e.g. `<out>/<layout>_<level>_s<seed>/<mode>` or `<sequence>_<mode>`.
+"sequence", "level", "layout", "seed", "scenario") and otherwise from the
+folder names, e.g. `<out>/<layout>_<level>_s<seed>/<mode>`,
+`<out>/<layout>_<scenario>_<level>_s<seed>/<mode>` (tools/run_suite
+--generate) or `<sequence>_<mode>`. The level has a column of its own; the
+rest of the name, scenario and seed included, names the sequence
+(`ecmd_junction_stop_high_s1000` -> sequence `ecmd_junction_stop_s1000`,
+level `high`).
 """
 
 import json
@@ -15,6 +20,8 @@ from dataclasses import dataclass, field
 KNOWN_MODES = ("off", "residual", "events")
 KNOWN_LEVELS = ("none", "low", "mid", "high")
 KNOWN_LAYOUTS = ("ecmd", "viode", "sim", "euroc")
+# e2vins_sim --scenario; recognized right after the layout
+KNOWN_SCENARIOS = ("street", "movers_from_start", "junction_stop")
 
 TRAJECTORY_FILE = "trajectory_tum.txt"
 SUMMARY_FILE = "summary.json"
@@ -33,6 +40,7 @@ class RunInfo:
     sequence: str = ""
     level: str = ""
     layout: str = ""
+    scenario: str = ""
     seed: object = None
     summary: dict = field(default_factory=dict)
     gt_path: str = ""
@@ -103,9 +111,13 @@ def expand_run_args(paths, max_depth=3):
 def parse_name(name):
     """Split a folder name such as `ecmd_high_s3`, `city_day_3_high` or
     `ecmd_mid_s1_events` into its parts. Returns a dict with keys sequence,
-    level, layout, seed, mode (missing parts are empty / None)."""
+    level, layout, scenario, seed, mode (missing parts are empty / None); the
+    scenario (KNOWN_SCENARIOS, right after a known layout) stays part of the
+    sequence name: `ecmd_junction_stop_high_s1000` is sequence
+    `ecmd_junction_stop_s1000`, level `high`, scenario `junction_stop`."""
     tokens = [t for t in re.split(r"[_\-]", name) if t]
-    out = {"sequence": "", "level": "", "layout": "", "seed": None, "mode": ""}
+    out = {"sequence": "", "level": "", "layout": "", "scenario": "", "seed": None,
+           "mode": ""}
     if len(tokens) > 1 and tokens[-1] in KNOWN_MODES:
         out["mode"] = tokens.pop()
     rest = []
@@ -124,6 +136,12 @@ def parse_name(name):
             rest.append(tok)
     if rest and rest[0].lower() in KNOWN_LAYOUTS:
         out["layout"] = rest[0].lower()
+        after = [t.lower() for t in rest[1:]]
+        for scenario in sorted(KNOWN_SCENARIOS, key=len, reverse=True):
+            words = scenario.split("_")
+            if after[:len(words)] == words:
+                out["scenario"] = scenario
+                break
     out["sequence"] = "_".join(rest)
     return out
 
@@ -198,6 +216,7 @@ def describe_run(path, gt=None, masks=None):
     info.level = str(s.get("level") or seq_parts["level"] or "").lower()
     info.sequence = _strip_level(seq_parts["sequence"] or "", info.level)
     info.layout = str(s.get("layout") or seq_parts["layout"] or "")
+    info.scenario = str(s.get("scenario") or seq_parts["scenario"] or "")
     info.seed = s.get("seed", seq_parts["seed"])
 
     info.gt_path = gt if gt else find_beside(path, GT_NAMES)

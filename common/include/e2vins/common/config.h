@@ -64,6 +64,11 @@ struct Config {
   double F_threshold = 1.0;
   bool show_track = true;
   bool flow_back = true;
+  // Before initialization, drop tracks that move against the camera's own
+  // (gyro-rotation-known) motion and seed no corners near them (e2vins key
+  // init_motion_check): 0 never, 1 in dynamicity modes residual and events
+  // (mode off stays plain VINS for the ablation), 2 in every mode.
+  int init_motion_check = 1;
 
   // optimization
   double max_solver_time = 0.04;   // s

@@ -27,6 +27,12 @@ struct LinearAlignment {
   std::vector<Eigen::Vector3d> v_s;  // velocity of each body frame, SfM frame axes, m/s
   Eigen::Vector3d gravity_s = Eigen::Vector3d::Zero();  // in SfM frame axes, "up" (a = R f - g)
   double scale = 0.0;                // metric per SfM unit
+  // Standard deviation of the scale over the scale, from the refined least
+  // squares and its own residuals (the stated IMU noise is not trusted):
+  // how well the window's motion makes the scale observable.
+  double scale_rel_sigma = 0.0;
+  double free_gravity_norm = 0.0;    // |g| and scale of the first, free-gravity solve
+  double free_scale = 0.0;
 };
 
 // Body rotations q_sb, camera positions p_sc (SfM units), camera position in

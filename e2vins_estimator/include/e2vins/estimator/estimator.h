@@ -28,6 +28,7 @@
 #include "e2vins/common/types.h"
 #include "e2vins/estimator/feature_manager.h"
 #include "e2vins/estimator/imu_preintegration.h"
+#include "e2vins/estimator/initialization.h"
 #include "e2vins/estimator/marginalization.h"
 
 namespace e2vins {
@@ -64,6 +65,8 @@ struct EstimatorResult {
   int features = 0;             // features in the optimization
   std::string reset_reason;     // non-empty if the estimator reset on this frame
   std::string init_message;     // why initialization failed this frame, if tried
+  bool init_attempted = false;  // init_attempt holds this frame's attempt
+  InitAttempt init_attempt;
 };
 
 // What the weight update sees after each solve of a frame.
@@ -136,7 +139,10 @@ class Estimator {
   int windowSize() const { return config_.window_size; }
   bool buildPreintegration(double t, std::shared_ptr<ImuPreintegration>* pre);
   ImuSample interpolateImu(double t) const;
-  bool tryInitialize(std::string* message);
+  bool tryInitialize(InitAttempt* attempt);
+  // Undoes an initialization its first solve contradicts; the window's
+  // frames stay for the next attempt.
+  void refuseInitialization();
   void optimize(EstimatorResult* result);
   void solveOnce(double* solve_ms, int* num_features, WeightRound* round);
   void propagateLatest(const ImuSample& sample);

@@ -17,6 +17,7 @@
 #include "e2vins/common/config.h"
 #include "e2vins/common/input_checks.h"
 #include "e2vins/common/types.h"
+#include "e2vins/event_frontend/gyro_history.h"
 #include "e2vins/estimator/motion_snapshot.h"
 #include "e2vins/estimator/pipeline_outputs.h"
 #include "e2vins/estimator/serial_worker.h"
@@ -74,6 +75,8 @@ struct FrameReport {
   int alternating_rounds = 0;
   FrameTiming timing;
   std::string reset_reason;  // non-empty when the estimator reset on this frame
+  bool init_attempted = false;               // the estimator tried to initialize on this frame
+  bool init_refused_by_first_solve = false;  // ... and its first solve refused it
   std::vector<FeatureWeightRecord> weights;
   cv::Mat dynamicity;        // CV_32F, empty without events
   cv::Mat event_count;       // CV_32F, empty without events
@@ -87,6 +90,8 @@ struct PipelineStats {
   std::vector<std::string> reset_reasons;
   bool initialized = false;
   double first_frame_t = -1.0, init_t = -1.0;
+  uint64_t init_attempts = 0, init_refused_by_first_solve = 0;
+  uint64_t tracks_dropped_as_moving = 0;  // by the tracker's motion check before initialization
   DropCounters dropped;  // by kind; repaired/kept-but-noted kinds end in _kept
   bool events_absent = false;  // an event topic was configured but never delivered
   std::vector<double> solve_ms;
@@ -174,6 +179,11 @@ class Pipeline {
   RunOutputs* outputs_;
   PipelineOptions options_;
   std::unique_ptr<FeatureTracker> tracker_;
+  // Gyroscope for the tracker's motion check before initialization, and the
+  // time of the tracker's last published frame (negative: none yet).
+  GyroHistory tracker_gyro_;
+  double last_published_t_ = -1.0;
+  bool init_motion_check_ = false;  // the config enables it for this mode
   std::unique_ptr<StereoMatcher> stereo_;               // stereo with front ends only
   std::unique_ptr<StereoImageBuffer> right_images_;     // with stereo_
   bool said_right_image_missing_ = false;
@@ -197,6 +207,9 @@ class Pipeline {
   bool motion_snapshots_ = false;  // the event front end uses them
   bool frame_has_events_ = false;
   bool guard_logged_this_frame_ = false;
+  // Refused initialization attempts go to the log at most once a second.
+  double last_init_log_t_ = -1e300;
+  int init_attempts_unlogged_ = 0;
   std::vector<std::string> back_end_log_;
   std::mutex back_end_mutex_;
   std::deque<BackEndOutcome> finished_;             // guarded

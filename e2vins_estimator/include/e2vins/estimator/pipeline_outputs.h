@@ -58,6 +58,8 @@ class RunOutputs {
   void writePose(const TimedPose& pose);
   void writeTiming(const FrameTiming& timing);
   void writeWeights(double t, const std::vector<FeatureWeightRecord>& records);
+  // One row of init_attempts.csv (see initAttemptCsvRow).
+  void writeInitAttempt(const std::string& csv_row);
   // D in [0,1] (CV_32F) as a 16-bit PNG <t in ns>.png, value D * 65535.
   void writeDynamicity(double t, const cv::Mat& dynamicity);
   void writeSummary(const JsonObject& summary);
@@ -72,6 +74,7 @@ class RunOutputs {
   std::FILE* trajectory_ = nullptr;
   std::FILE* timing_ = nullptr;
   std::FILE* weights_ = nullptr;
+  std::FILE* init_attempts_ = nullptr;
   size_t poses_ = 0;
 };
 

@@ -23,6 +23,10 @@ struct SfmOptions {
   double max_reprojection_error = 3.0 / 460.0;  // outlier gate, normalized units
   double min_triangulation_angle_deg = 0.5;  // ray angle below which a landmark is not made
   int ba_max_iterations = 100;
+  // > 0: when an older frame cannot be placed (its tracks ended before the
+  // pair), solve the newest frames from the one after it on, if at least
+  // this many; 0: every frame must be placed.
+  int min_frames = 0;
 };
 
 struct SfmResult {
@@ -31,6 +35,10 @@ struct SfmResult {
   std::vector<Eigen::Quaterniond> q_wc;
   std::vector<Eigen::Vector3d> p_wc;
   std::map<int64_t, Eigen::Vector3d> landmarks;  // in the SfM frame
+  // Frames before first_frame could not be placed (SfmOptions::min_frames):
+  // the vectors below hold frames first_frame..n-1 only, and the frame
+  // indices count from first_frame.
+  int first_frame = 0;
   int reference_frame = -1;  // older frame of the pair (identity pose)
   int latest_frame = -1;     // newer frame of the pair (|p_wc| = 1)
   double reprojection_rms = 0.0;  // normalized units, after BA, inliers only

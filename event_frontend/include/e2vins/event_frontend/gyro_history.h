@@ -29,6 +29,11 @@ class GyroHistory {
   bool rotationsToEnd(double t_begin, double t_end, int bins, const Eigen::Vector3d& gyro_bias,
                       std::vector<Eigen::Matrix3d>* rotations) const;
 
+  // Body rotation R(t_end <- t_begin) (maps body vectors at t_begin into the
+  // body frame at t_end); false when the samples do not cover the interval.
+  bool rotationBetween(double t_begin, double t_end, const Eigen::Vector3d& gyro_bias,
+                       Eigen::Matrix3d* rotation) const;
+
   // Bias-corrected angular rate at t (held constant outside the samples).
   Eigen::Vector3d rateAt(double t, const Eigen::Vector3d& gyro_bias) const;
 

@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include <Eigen/Core>
 #include <opencv2/core.hpp>
 
 #include "e2vins/common/config.h"
@@ -32,8 +33,18 @@ class FeatureTracker {
   // `dynamicity` (CV_32F, same size, values in [0, 1]) may be null; when
   // given, no corner is seeded where D > dyn_mask_thresh and each feature
   // carries D at its pixel (3x3 mean).
+  // `rotation_since_published` (may be null): the camera rotation from the
+  // last published frame to this one (maps vectors of that camera frame into
+  // this one), from the gyroscope. When given on a published frame, tracks
+  // that disagree with the camera's own motion on two published frames
+  // (ego_motion_check.h) are dropped and no corner is seeded near them: the
+  // tracker does not feed on movers.
   // Throws TrackerInputError on bad input; the tracker state is unchanged.
-  FeatureFrame track(double t, const cv::Mat& gray, const cv::Mat* dynamicity = nullptr);
+  FeatureFrame track(double t, const cv::Mat& gray, const cv::Mat* dynamicity = nullptr,
+                     const Eigen::Matrix3d* rotation_since_published = nullptr);
+
+  // Tracks dropped so far for moving against the camera's own motion.
+  uint64_t tracksDroppedAsMoving() const { return dropped_as_moving_; }
 
   // Whether the frame of the last track() call is due for publishing
   // (about `freq` Hz; every frame when freq is 0).
@@ -63,6 +74,9 @@ class FeatureTracker {
     // current image (see affine_refinement.h); empty until the first match.
     std::shared_ptr<const AffineTemplate> anchor;
     Eigen::Matrix2f anchor_warp = Eigen::Matrix2f::Identity();
+    // Running share of published frames on which the track disagreed with
+    // the camera's own motion.
+    float self_motion = 0.0f;
   };
   // Refines a KLT match: against the track's anchor patch, else frame to
   // frame (then the anchor is renewed at the new position).
@@ -72,8 +86,13 @@ class FeatureTracker {
   void validateInput(double t, const cv::Mat& gray, const cv::Mat* dynamicity) const;
   std::vector<Track> followTracks(const std::vector<cv::Mat>& pyramid) const;
   void rejectByFundamentalMatrix(std::vector<Track>* tracks) const;
+  // Drops the tracks that keep moving against the camera's rotation-known
+  // motion; their pixels go to *moving for the corner search to avoid.
+  void rejectSelfMoving(const Eigen::Matrix3d& rotation, std::vector<Track>* tracks,
+                        std::vector<cv::Point2f>* moving);
   void cullCrowded(std::vector<Track>* tracks) const;
-  void seedNewCorners(const cv::Mat& gray, const cv::Mat* dynamicity, std::vector<Track>* tracks);
+  void seedNewCorners(const cv::Mat& gray, const cv::Mat* dynamicity, const std::vector<cv::Point2f>& moving,
+                      std::vector<Track>* tracks);
   // Undistorted normalized coordinates; false for a ray the normalized plane
   // cannot hold (fisheye pixel at or beyond 90 degrees off the axis).
   bool undistort(const cv::Point2f& pixel, cv::Point2d* normalized) const;
@@ -97,6 +116,7 @@ class FeatureTracker {
   CornerDetector corner_detector_;
   std::vector<cv::Point2f> corners_;    // reused: the new corners of a frame
   std::vector<Track> tracks_;
+  uint64_t dropped_as_moving_ = 0;
   double prev_t_ = 0.0;
   bool has_prev_ = false;
   int64_t next_id_ = 0;
