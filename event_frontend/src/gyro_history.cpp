@@ -80,12 +80,12 @@ bool GyroHistory::rotationsToEnd(double t_begin, double t_end, int bins,
 
 bool GyroHistory::rotationBetween(double t_begin, double t_end, const Eigen::Vector3d& bias,
                                   Eigen::Matrix3d* rotation) const {
-  // Two bins: R(t_end <- first centre) and R(t_end <- second centre) give
-  // the rotation over the first half bin, which carries it back to t_begin.
+  // The first of fine bins (about 5 ms) gives R(t_end <- its centre); one
+  // midpoint step over the half bin before it carries that back to t_begin.
+  const int bins = std::max(1, static_cast<int>(std::ceil((t_end - t_begin) / 0.005)));
   std::vector<Eigen::Matrix3d> to_end;
-  if (!rotationsToEnd(t_begin, t_end, 1, bias, &to_end)) return false;
-  const double half_bin = 0.5 * (t_end - t_begin);
-  // R(t_end <- t_begin) = R(t_end <- c) R(c <- t_begin), c the bin centre.
+  if (!rotationsToEnd(t_begin, t_end, bins, bias, &to_end)) return false;
+  const double half_bin = 0.5 * (t_end - t_begin) / bins;
   const Eigen::Vector3d w = rateAt(t_begin + 0.5 * half_bin, bias);
   *rotation = to_end[0] * expSO3(w * half_bin).transpose();
   return true;

@@ -61,6 +61,39 @@ TEST(GyroHistory, VaryingRateMatchesFineIntegration) {
   }
 }
 
+// R(t1 <- t0) over a frame interval: exact for a constant rate, and within
+// the midpoint rule's error for a varying one.
+TEST(GyroHistory, RotationBetweenTwoTimes) {
+  const Eigen::Vector3d rate(0.5, -1.2, 0.8), bias(0.01, 0.02, -0.03);
+  GyroHistory constant;
+  for (int i = 0; i <= 200; ++i) {
+    ImuSample s;
+    s.t = 10.0 + i * 0.005;
+    s.gyr = rate + bias;
+    constant.add(s);
+  }
+  Eigen::Matrix3d R;
+  ASSERT_TRUE(constant.rotationBetween(10.2, 10.3, bias, &R));
+  EXPECT_LT(angleBetween(R, expSO3(-rate * 0.1)), 1e-9);
+  EXPECT_FALSE(constant.rotationBetween(10.9, 11.5, bias, &R));
+
+  auto varying = [](double t) { return Eigen::Vector3d(2.0 * t, -1.0 + 3.0 * t, 0.5 + t * t); };
+  GyroHistory gyro;
+  for (int i = 0; i <= 100; ++i) {
+    ImuSample s;
+    s.t = i * 0.0025;
+    s.gyr = varying(s.t);
+    gyro.add(s);
+  }
+  ASSERT_TRUE(gyro.rotationBetween(0.1, 0.2, Eigen::Vector3d::Zero(), &R));
+  Eigen::Matrix3d q = Eigen::Matrix3d::Identity();
+  const int n = 20000;
+  const double h = 0.1 / n;
+  for (int k = 0; k < n; ++k) q = q * expSO3(varying(0.1 + (k + 0.5) * h) * h);
+  // The rate is interpolated linearly between samples: t^2 costs ~1e-7 rad.
+  EXPECT_LT(angleBetween(R, q.transpose()), 1e-6);
+}
+
 TEST(GyroHistory, WindowNotCoveredIsReported) {
   GyroHistory gyro(2.0, 0.02);
   std::vector<Eigen::Matrix3d> R;
