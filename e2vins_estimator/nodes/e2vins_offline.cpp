@@ -342,6 +342,7 @@ int main(int argc, char** argv) {
   summary.set("init_attempts", static_cast<int64_t>(stats.init_attempts));
   summary.set("init_refused_by_first_solve", static_cast<int64_t>(stats.init_refused_by_first_solve));
   summary.set("tracks_dropped_as_moving", static_cast<int64_t>(stats.tracks_dropped_as_moving));
+  summary.set("frames_at_rest", static_cast<int64_t>(stats.frames_at_rest));
   summary.set("images", static_cast<int64_t>(stats.images));
   if (config.stereo()) {
     summary.set("right_images", static_cast<int64_t>(stats.right_images));

@@ -13,6 +13,7 @@
 #include "e2vins/estimator/pose_manifold.h"
 #include "e2vins/estimator/reprojection_factor.h"
 #include "e2vins/estimator/so3.h"
+#include "e2vins/estimator/standstill.h"
 #include "e2vins/estimator/stereo_reprojection_factor.h"
 #include "e2vins/estimator/weighted_loss.h"
 
@@ -63,6 +64,8 @@ constexpr double kPixelSigma = 1.5;
 // (s): a longer window makes the metric scale and gravity observable from
 // forward driving, whose accelerations are small over one second.
 constexpr double kInitFrameSpacing = 0.2;
+// Velocity (m/s) of a window frame at a detected standstill.
+constexpr double kStandstillVelocitySigma = 0.02;
 // Longest window (s) an initialization attempt uses.
 constexpr double kMaxInitWindowSpan = 4.0;
 // Iterations of the first solve after initialization, which pulls the
@@ -79,6 +82,8 @@ constexpr double kOutlierReprojectionPx = 3.0;
 // and a fixed 3 px limit dropped a third of the static features and read
 // the rest as the IMU contradicting vision (resets with a perfect IMU).
 constexpr double kOutlierNoiseMultiple = 2.5;
+// Features weighted below this are left out of the IMU-vs-vision misfit check.
+constexpr double kMisfitMinWeight = 0.5;
 // Weight of one frame's median in the slow noise estimate (~1 s at 10 Hz).
 constexpr double kNoiseEstimateRate = 0.1;
 
@@ -182,6 +187,7 @@ std::vector<VisualResidual> visualResiduals(FeatureTrack& f, const VisualBlocks&
 
 struct Estimator::Slot {
   double t = 0.0;
+  bool at_rest = false;  // the camera stood still at this frame (standstill.h)
   double pose[7] = {0, 0, 0, 0, 0, 0, 1};
   double speedbias[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
   std::shared_ptr<ImuPreintegration> pre;  // from the previous slot to this one
@@ -387,6 +393,19 @@ EstimatorResult Estimator::processFrame(const FeatureFrame& frame) {
   }
   frame_count_ = slot;
   const bool keyframe = features_.addFrame(slot, frame, td_);
+  if (slot > 0 && s.pre) {
+    // The tracker's own last step, not the displacement since the previous
+    // window frame: at a standstill that frame is the last keyframe, which
+    // may be from before the stop.
+    std::vector<double> speed_px;
+    for (const auto& kv : features_.tracks()) {
+      const FeatureTrack& f = kv.second;
+      if (f.endFrame() == slot && f.obs.size() >= 2) speed_px.push_back(f.obs.back().vel.norm() * focalLength());
+    }
+    const Eigen::Map<const Eigen::Vector3d> bg(slots_[slot - 1].speedbias + 6);
+    s.at_rest = isStandstill(*s.pre, bg, speed_px);
+  }
+  res.at_rest = s.at_rest;
   last_keyframe_ = keyframe;
   res.keyframe = keyframe;
   for (const auto& kv : features_.tracks()) {
@@ -623,6 +642,12 @@ void Estimator::solveOnce(double* solve_ms, int* num_features, WeightRound* roun
     problem.AddResidualBlock(store.keep(new ImuFactor(pre, gravity_)), nullptr, slots_[k - 1].pose,
                              slots_[k - 1].speedbias, slots_[k].pose, slots_[k].speedbias);
   }
+  // A frame seen at a standstill has no velocity: movers crossing the view
+  // cannot drag the window while the IMU and the static tracks agree.
+  for (int k = 0; k <= frame_count_; ++k)
+    if (slots_[k].at_rest)
+      problem.AddResidualBlock(store.keep(new ZeroVelocityFactor(kStandstillVelocitySigma)), nullptr,
+                               slots_[k].speedbias);
   const VisualBlocks blocks = visualBlocks(config_.estimate_td);
   int n_features = 0;
   for (auto& kv : features_.tracks()) {
@@ -779,15 +804,23 @@ bool Estimator::detectFailure(const std::map<int64_t, double>& errors_px, std::s
   } else if (so3::log(pre_solve_q_.conjugate() * poseRotation(s.pose)).norm() > kMaxRotationJump) {
     std::snprintf(buf, sizeof(buf), "rotation jump of %.1f deg in one solve",
                   so3::log(pre_solve_q_.conjugate() * poseRotation(s.pose)).norm() * 180.0 / M_PI);
-  } else if (solves_since_init_ <= windowSize()) {
+  } else if (solves_since_init_ <= windowSize() || s.at_rest) {
     // Right after initialization the window still holds the alignment's
-    // states and features fit them loosely: no misfit check yet.
+    // states and features fit them loosely: no misfit check yet. At a
+    // standstill the features that do not fit are movers: the IMU and the
+    // static tracks agree that nothing moved.
     return false;
   } else {
     // Slower divergence (an accelerometer glitch the states follow without
     // jumping): the features of the solve no longer fit the solved states.
+    // Features the weights already hold to be moving do not count: a bus
+    // filling a third of the view is not the IMU contradicting vision (all
+    // weights are 1 in mode off, where misfits are removed each frame).
     std::vector<double> px;
-    for (const auto& kv : errors_px) px.push_back(kv.second);
+    for (const auto& kv : errors_px) {
+      const auto w = weights_.find(kv.first);
+      if (w == weights_.end() || w->second.weight >= kMisfitMinWeight) px.push_back(kv.second);
+    }
     return imuContradictsVision(imuVisionAgreement(px, misfitLimitPx()), reason);
   }
   *reason = buf;

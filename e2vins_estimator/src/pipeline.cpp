@@ -433,6 +433,7 @@ Pipeline::BackEndOutcome Pipeline::runBackEnd(const FeatureFrame& frame, FrameRe
   frame_has_events_ = !report.dynamicity.empty();
   guard_logged_this_frame_ = false;
   const EstimatorResult result = estimator_->processFrame(frame);
+  report.at_rest = result.at_rest;
   if (result.init_attempted) {
     report.init_attempted = true;
     report.init_refused_by_first_solve = result.init_attempt.diagnostics.refused_at == "first_solve";
@@ -492,6 +493,7 @@ void Pipeline::collectBackEnd() {
       log("estimator reset: " + report.reset_reason);
     }
     if (report.init_attempted) ++stats_.init_attempts;
+    if (report.at_rest) ++stats_.frames_at_rest;
     if (report.init_refused_by_first_solve) ++stats_.init_refused_by_first_solve;
     if (report.initialized && !stats_.initialized) {
       stats_.initialized = true;

@@ -83,7 +83,7 @@ TEST(TrackOracle, TruthTracksWithImuNoiseStayWithinOnePercent) {
   Accuracy a;
   ASSERT_NO_FATAL_FAILURE(runAndMeasure(false, "truth tracks, simulated IMU noise", &a));
   // Monocular scale comes from the IMU alone here; on the simulator's street
-  // motion it is off by up to about 1 % over 20-60 s (README, Status).
+  // motion it is off by up to about 1 % over 20-60 s (doc/status.md).
   EXPECT_LT(a.ate, 0.01 * a.path);
   EXPECT_LT(std::abs(a.scale_error), 0.02);
 }

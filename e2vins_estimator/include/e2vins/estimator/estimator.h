@@ -65,6 +65,7 @@ struct EstimatorResult {
   int features = 0;             // features in the optimization
   std::string reset_reason;     // non-empty if the estimator reset on this frame
   std::string init_message;     // why initialization failed this frame, if tried
+  bool at_rest = false;         // the camera stood still at this frame (zero-velocity update)
   bool init_attempted = false;  // init_attempt holds this frame's attempt
   InitAttempt init_attempt;
 };

@@ -75,6 +75,7 @@ struct FrameReport {
   int alternating_rounds = 0;
   FrameTiming timing;
   std::string reset_reason;  // non-empty when the estimator reset on this frame
+  bool at_rest = false;                      // the estimator saw a standstill since its previous frame
   bool init_attempted = false;               // the estimator tried to initialize on this frame
   bool init_refused_by_first_solve = false;  // ... and its first solve refused it
   std::vector<FeatureWeightRecord> weights;
@@ -92,6 +93,7 @@ struct PipelineStats {
   double first_frame_t = -1.0, init_t = -1.0;
   uint64_t init_attempts = 0, init_refused_by_first_solve = 0;
   uint64_t tracks_dropped_as_moving = 0;  // by the tracker's motion check before initialization
+  uint64_t frames_at_rest = 0;            // standstill frames (zero-velocity updates)
   DropCounters dropped;  // by kind; repaired/kept-but-noted kinds end in _kept
   bool events_absent = false;  // an event topic was configured but never delivered
   std::vector<double> solve_ms;
