@@ -82,8 +82,10 @@ constexpr double kOutlierReprojectionPx = 3.0;
 // and a fixed 3 px limit dropped a third of the static features and read
 // the rest as the IMU contradicting vision (resets with a perfect IMU).
 constexpr double kOutlierNoiseMultiple = 2.5;
-// Features weighted below this are left out of the IMU-vs-vision misfit check.
+// Features weighted below kMisfitMinWeight with event dynamicity of at least
+// kMisfitMinDynamicity are left out of the IMU-vs-vision misfit check.
 constexpr double kMisfitMinWeight = 0.5;
+constexpr double kMisfitMinDynamicity = 0.5;
 // Weight of one frame's median in the slow noise estimate (~1 s at 10 Hz).
 constexpr double kNoiseEstimateRate = 0.1;
 
@@ -813,13 +815,16 @@ bool Estimator::detectFailure(const std::map<int64_t, double>& errors_px, std::s
   } else {
     // Slower divergence (an accelerometer glitch the states follow without
     // jumping): the features of the solve no longer fit the solved states.
-    // Features the weights already hold to be moving do not count: a bus
-    // filling a third of the view is not the IMU contradicting vision (all
-    // weights are 1 in mode off, where misfits are removed each frame).
+    // Features that the event evidence and the weights both hold to be
+    // moving do not count: a bus filling a third of the view is not the IMU
+    // contradicting vision. Weights from residuals alone do not exempt a
+    // feature: after an IMU fault every feature misfits and loses weight.
     std::vector<double> px;
     for (const auto& kv : errors_px) {
       const auto w = weights_.find(kv.first);
-      if (w == weights_.end() || w->second.weight >= kMisfitMinWeight) px.push_back(kv.second);
+      const bool moving = w != weights_.end() && w->second.weight < kMisfitMinWeight &&
+                          w->second.dynamicity >= kMisfitMinDynamicity;
+      if (!moving) px.push_back(kv.second);
     }
     return imuContradictsVision(imuVisionAgreement(px, misfitLimitPx()), reason);
   }

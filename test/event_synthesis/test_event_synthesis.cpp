@@ -83,7 +83,9 @@ TEST(EventSynthesis, RefractoryHoldsPerPixelWithNoiseAndTexture) {
     for (const Event& e : feed(&s, img, 0.001 * k, 2)) {
       const int key = e.y * 32 + e.x;
       auto it = last.find(key);
-      if (it != last.end()) ASSERT_GE(e.t - it->second, c.refractory_period - 1e-12);
+      if (it != last.end()) {
+        ASSERT_GE(e.t - it->second, c.refractory_period - 1e-12);
+      }
       last[key] = e.t;
     }
   }

@@ -58,28 +58,38 @@ TEST_P(KinematicsTest, ExcitationIsEnoughForInitialization) {
   EXPECT_LT(max_rate, 0.8);
 }
 
+// Midpoint integration of a noise-free IMU over `seconds` from t0, started
+// at the true state: where the trajectory's own derivatives would take it.
+BodyState integrateNoiseFreeImu(const Trajectory& traj, double t0, double seconds) {
+  ImuNoise noise;
+  ImuSynthesizer imu(noise, 3, /*noise_free=*/true);
+  const double dt = 1.0 / noise.rate;
+  const int steps = static_cast<int>(std::lround(seconds / dt));
+  const Eigen::Vector3d g(0, 0, -noise.g_norm);
+  BodyState s = traj.at(t0);
+  ImuSample prev = imu.measure(s);
+  for (int k = 1; k <= steps; ++k) {
+    const ImuSample cur = imu.measure(traj.at(t0 + k * dt));
+    const Eigen::Quaterniond q_next = (s.q * expQ(0.5 * (prev.gyr + cur.gyr) * dt)).normalized();
+    const Eigen::Vector3d a = 0.5 * (s.q * prev.acc + q_next * cur.acc) + g;
+    s.p += s.v * dt + 0.5 * a * dt * dt;
+    s.v += a * dt;
+    s.q = q_next;
+    prev = cur;
+  }
+  s.t = t0 + steps * dt;
+  return s;
+}
+
 TEST_P(KinematicsTest, NoiseFreeImuIntegratesToGroundTruthWithin2cm) {
   const Layout layout = makeLayout(GetParam());
   const Trajectory traj(MotionKind::kStreet, layout.body_nominal, 3);
-  ImuNoise noise;
-  ImuSynthesizer imu(noise, 3, /*noise_free=*/true);
-  const double dt = 1.0 / noise.rate, t0 = 2.0;
-  const int steps = static_cast<int>(std::lround(5.0 / dt));
-  const Eigen::Vector3d g(0, 0, -noise.g_norm);
-  BodyState start = traj.at(t0);
-  Eigen::Vector3d p = start.p, v = start.v;
-  Eigen::Quaterniond q = start.q;
-  ImuSample prev = imu.measure(start);
-  for (int k = 1; k <= steps; ++k) {
-    const ImuSample cur = imu.measure(traj.at(t0 + k * dt));
-    const Eigen::Quaterniond q_next = (q * expQ(0.5 * (prev.gyr + cur.gyr) * dt)).normalized();
-    const Eigen::Vector3d a = 0.5 * (q * prev.acc + q_next * cur.acc) + g;
-    p += v * dt + 0.5 * a * dt * dt;
-    v += a * dt;
-    q = q_next;
-    prev = cur;
-  }
-  const BodyState end = traj.at(t0 + steps * dt);
+  const double t0 = 2.0;
+  const BodyState start = traj.at(t0);
+  const BodyState integrated = integrateNoiseFreeImu(traj, t0, 5.0);
+  const Eigen::Vector3d p = integrated.p, v = integrated.v;
+  const Eigen::Quaterniond q = integrated.q;
+  const BodyState end = traj.at(integrated.t);
   std::printf("%s: position error after 5 s of noise-free IMU: %.2e m\n", toString(GetParam()), (p - end.p).norm());
   EXPECT_LT((p - end.p).norm(), 0.02);
   EXPECT_LT((v - end.v).norm(), 0.01);
@@ -129,25 +139,11 @@ TEST_P(KinematicsTest, NoiseFreeImuIntegratesThroughTheStandstill) {
   const TimeWarp warp = scenarioWarp(Scenario::kJunctionStop, 1003, 40.0);
   ASSERT_TRUE(warp.active());
   const Trajectory traj(MotionKind::kStreet, layout.body_nominal, 1003, warp);
-  ImuNoise noise;
-  ImuSynthesizer imu(noise, 3, /*noise_free=*/true);
-  const double dt = 1.0 / noise.rate, t0 = warp.t_stop - warp.ramp - 0.5;
-  const int steps = static_cast<int>(std::lround((warp.wait + 2 * warp.ramp + 1.0) / dt));
-  const Eigen::Vector3d g(0, 0, -noise.g_norm);
-  const BodyState start = traj.at(t0);
-  Eigen::Vector3d p = start.p, v = start.v;
-  Eigen::Quaterniond q = start.q;
-  ImuSample prev = imu.measure(start);
-  for (int k = 1; k <= steps; ++k) {
-    const ImuSample cur = imu.measure(traj.at(t0 + k * dt));
-    const Eigen::Quaterniond q_next = (q * expQ(0.5 * (prev.gyr + cur.gyr) * dt)).normalized();
-    const Eigen::Vector3d a = 0.5 * (q * prev.acc + q_next * cur.acc) + g;
-    p += v * dt + 0.5 * a * dt * dt;
-    v += a * dt;
-    q = q_next;
-    prev = cur;
-  }
-  const BodyState end = traj.at(t0 + steps * dt);
+  const BodyState integrated =
+      integrateNoiseFreeImu(traj, warp.t_stop - warp.ramp - 0.5, warp.wait + 2 * warp.ramp + 1.0);
+  const Eigen::Vector3d p = integrated.p, v = integrated.v;
+  const Eigen::Quaterniond q = integrated.q;
+  const BodyState end = traj.at(integrated.t);
   EXPECT_LT((p - end.p).norm(), 0.02);
   EXPECT_LT((v - end.v).norm(), 0.01);
   EXPECT_LT(Eigen::AngleAxisd(q.conjugate() * end.q).angle(), 1e-3);
