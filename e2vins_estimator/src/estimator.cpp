@@ -82,10 +82,10 @@ constexpr double kOutlierReprojectionPx = 3.0;
 // and a fixed 3 px limit dropped a third of the static features and read
 // the rest as the IMU contradicting vision (resets with a perfect IMU).
 constexpr double kOutlierNoiseMultiple = 2.5;
-// Features weighted below kMisfitMinWeight with event dynamicity of at least
-// kMisfitMinDynamicity are left out of the IMU-vs-vision misfit check.
+// Features weighted below kMisfitMinWeight are left out of the IMU-vs-vision
+// misfit check while the others are at least kMisfitMinWeightedShare of all.
 constexpr double kMisfitMinWeight = 0.5;
-constexpr double kMisfitMinDynamicity = 0.5;
+constexpr double kMisfitMinWeightedShare = 0.5;
 // Weight of one frame's median in the slow noise estimate (~1 s at 10 Hz).
 constexpr double kNoiseEstimateRate = 0.1;
 
@@ -815,17 +815,17 @@ bool Estimator::detectFailure(const std::map<int64_t, double>& errors_px, std::s
   } else {
     // Slower divergence (an accelerometer glitch the states follow without
     // jumping): the features of the solve no longer fit the solved states.
-    // Features that the event evidence and the weights both hold to be
-    // moving do not count: a bus filling a third of the view is not the IMU
-    // contradicting vision. Weights from residuals alone do not exempt a
-    // feature: after an IMU fault every feature misfits and loses weight.
-    std::vector<double> px;
+    // Features the weights hold to be moving do not count while they are a
+    // minority: a bus filling a third of the view is not the IMU
+    // contradicting vision. When most features lost their weight, the
+    // states are what is wrong (an IMU fault), and every feature counts.
+    std::vector<double> px, px_weighted;
     for (const auto& kv : errors_px) {
+      px.push_back(kv.second);
       const auto w = weights_.find(kv.first);
-      const bool moving = w != weights_.end() && w->second.weight < kMisfitMinWeight &&
-                          w->second.dynamicity >= kMisfitMinDynamicity;
-      if (!moving) px.push_back(kv.second);
+      if (w == weights_.end() || w->second.weight >= kMisfitMinWeight) px_weighted.push_back(kv.second);
     }
+    if (px_weighted.size() >= kMisfitMinWeightedShare * px.size()) px.swap(px_weighted);
     return imuContradictsVision(imuVisionAgreement(px, misfitLimitPx()), reason);
   }
   *reason = buf;
