@@ -196,6 +196,7 @@ Config loadConfig(const std::string& yaml_path) {
     c.event_camera = loadCameraModel(c.event_calib_file);
   }
 
+  for (std::string& warning : yaml.takeWarnings()) c.warnings.push_back(std::move(warning));
   for (const char* key : kIgnoredKeys) yaml.markKnown(key);
   for (const std::string& key : yaml.unreadKeys()) {
     c.unknown_keys.push_back(key);

@@ -1,5 +1,6 @@
 #include "e2vins/common/yaml_reader.h"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -137,17 +138,35 @@ bool YamlReader::optionalBool(const std::string& key, bool fallback) {
   markRead(key);
   const cv::FileNode n = node(key);
   if (n.empty()) return fallback;
-  if (n.isInt()) {
-    const int value = static_cast<int>(n);
+  auto fromInt = [&](int value) {
     if (value != 0 && value != 1) fail(key, "expected 0 or 1, got " + std::to_string(value));
     return value == 1;
+  };
+  if (n.isInt()) return fromInt(static_cast<int>(n));
+  if (n.isReal()) {
+    const double value = static_cast<double>(n);
+    if (!std::isfinite(value)) fail(key, "expected 0 or 1, got a non-finite number");
+    const int rounded = static_cast<int>(std::lround(value));
+    warnings_.push_back(path_ + ": " + key + ": " + std::to_string(value) + " read as the flag " +
+                        std::to_string(rounded) + " (rounded, as VINS-Fusion reads an integer)");
+    return fromInt(rounded);
   }
   if (n.isString()) {
-    const std::string value = static_cast<std::string>(n);
-    if (value == "true" || value == "True") return true;
-    if (value == "false" || value == "False") return false;
+    std::string value = static_cast<std::string>(n);
+    const size_t hash = value.find('#');
+    if (hash != std::string::npos) value = value.substr(0, hash);
+    value.erase(value.find_last_not_of(" \t") + 1);
+    value.erase(0, std::min(value.size(), value.find_first_not_of(" \t")));
+    if (value == "true" || value == "True" || value == "1") return true;
+    if (value == "false" || value == "False" || value == "0") return false;
   }
   fail(key, "expected a boolean (0/1 or true/false)");
+}
+
+std::vector<std::string> YamlReader::takeWarnings() {
+  std::vector<std::string> out;
+  out.swap(warnings_);
+  return out;
 }
 
 std::vector<std::string> YamlReader::unreadKeys() const {

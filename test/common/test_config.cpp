@@ -194,6 +194,34 @@ TEST_F(ConfigTest, DynaVinsAliasesAreRead) {
   EXPECT_TRUE(c.unknown_keys.empty());
 }
 
+// Flags as DynaVINS, EE-VINS and VINS-Fusion configs write them: a trailing
+// comment after the value, and a fraction where VINS-Fusion reads an
+// integer (rounded, with a warning naming the key and the value).
+TEST_F(ConfigTest, FlagsWithCommentsAndFractionsLoadAsVinsReadsThem) {
+  auto keys = validKeys();
+  keys["dyna_on"] = "true # do not change it";
+  keys["event_topic"] = "\"\"";
+  keys["estimate_td"] = "0.2142";
+  keys["flow_back"] = "0.9";
+  const Config c = loadConfig(write(keys));
+  EXPECT_EQ(c.dynamicity_mode, DynamicityMode::kResidual);
+  EXPECT_FALSE(c.estimate_td);
+  EXPECT_TRUE(c.flow_back);
+  int fraction_warnings = 0;
+  for (const std::string& w : c.warnings) {
+    if (w.find("estimate_td") != std::string::npos && w.find("0.2142") != std::string::npos) ++fraction_warnings;
+    if (w.find("flow_back") != std::string::npos) ++fraction_warnings;
+  }
+  EXPECT_EQ(fraction_warnings, 2);
+  // Still refused: a word that is no flag, and a number that rounds to neither 0 nor 1.
+  keys = validKeys();
+  keys["flow_back"] = "\"maybe # really\"";
+  expectError(keys, "flow_back");
+  keys = validKeys();
+  keys["flow_back"] = "2.4";
+  expectError(keys, "flow_back");
+}
+
 TEST_F(ConfigTest, MalformedYamlIsAOneLineError) {
   const std::string path = dir_ + "/broken.yaml";
   std::ofstream(path) << "%YAML:1.0\nimu: [1, 2\n  num_of_cam: {\n";

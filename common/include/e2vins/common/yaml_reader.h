@@ -31,8 +31,13 @@ class YamlReader {
                   int max_value = 2147483647);
   double optionalDouble(const std::string& key, double fallback, double min_value = -1e300,
                         double max_value = 1e300);
-  // Booleans: 0/1 as VINS-Fusion writes them, or true/false.
+  // Booleans: 0/1 as VINS-Fusion writes them, or true/false, also with a
+  // trailing "# comment" (cv::FileStorage keeps it in the scalar, as DynaVINS
+  // configs write `dyna_on: true # ...`). A fractional number is rounded to
+  // the nearest integer, as VINS-Fusion's integer read does, with a warning.
   bool optionalBool(const std::string& key, bool fallback);
+  // Warnings collected while reading (one line each), then cleared.
+  std::vector<std::string> takeWarnings();
 
   // Marks a key as known without reading it (keys of VINS-Fusion features we ignore).
   void markKnown(const std::string& key);
@@ -42,6 +47,7 @@ class YamlReader {
   [[noreturn]] void fail(const std::string& key, const std::string& reason) const;
 
  private:
+  std::vector<std::string> warnings_;
   cv::FileNode node(const std::string& key) const;
   void markRead(const std::string& key);
 
