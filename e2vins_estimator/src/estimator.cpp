@@ -425,10 +425,7 @@ EstimatorResult Estimator::processFrame(const FeatureFrame& frame) {
     res.init_attempt.t = frame.t;
     if (!tryInitialize(&res.init_attempt)) {
       res.init_message = res.init_attempt.message;
-      // A window that grew long through a standstill (no keyframes: the
-      // second newest goes) sheds its oldest frame instead, so that frames
-      // from before the stop do not stay in every later attempt.
-      slideWindow(keyframe || slots_[frame_count_].t - slots_[0].t > kMaxInitWindowSpan);
+      slideBeforeInitialization(keyframe);
       return res;
     }
     initialized_ = true;
@@ -455,7 +452,7 @@ EstimatorResult Estimator::processFrame(const FeatureFrame& frame) {
     res.init_message = res.init_attempt.message;
     res.initialized = false;
     refuseInitialization();
-    slideWindow(keyframe || slots_[frame_count_].t - slots_[0].t > kMaxInitWindowSpan);
+    slideBeforeInitialization(keyframe);
     return res;
   }
   if (failed) {
@@ -559,6 +556,13 @@ bool Estimator::tryInitialize(InitAttempt* attempt) {
   features_.triangulate(poses);
   attempt->accepted = true;
   return true;
+}
+
+// A window that grew long through a standstill (no keyframes: the second
+// newest goes) sheds its oldest frame instead, so that frames from before
+// the stop do not stay in every later attempt.
+void Estimator::slideBeforeInitialization(bool keyframe) {
+  slideWindow(keyframe || slots_[frame_count_].t - slots_[0].t > kMaxInitWindowSpan);
 }
 
 void Estimator::refuseInitialization() {

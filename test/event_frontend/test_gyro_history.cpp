@@ -18,8 +18,8 @@ Eigen::Matrix3d expSO3(const Eigen::Vector3d& w) {
   return a < 1e-15 ? Eigen::Matrix3d::Identity() : Eigen::AngleAxisd(a, w / a).toRotationMatrix();
 }
 
-TEST(GyroHistory, ConstantRateGivesExactBinRotations) {
-  const Eigen::Vector3d rate(0.5, -1.2, 0.8), bias(0.01, 0.02, -0.03);
+// 1 s of 200 Hz samples from t = 10 s at a constant rate plus bias.
+GyroHistory constantRateHistory(const Eigen::Vector3d& rate, const Eigen::Vector3d& bias) {
   GyroHistory gyro;
   for (int i = 0; i <= 200; ++i) {
     ImuSample s;
@@ -27,6 +27,12 @@ TEST(GyroHistory, ConstantRateGivesExactBinRotations) {
     s.gyr = rate + bias;
     gyro.add(s);
   }
+  return gyro;
+}
+
+TEST(GyroHistory, ConstantRateGivesExactBinRotations) {
+  const Eigen::Vector3d rate(0.5, -1.2, 0.8), bias(0.01, 0.02, -0.03);
+  const GyroHistory gyro = constantRateHistory(rate, bias);
   std::vector<Eigen::Matrix3d> R;
   const double t0 = 10.3, t1 = 10.33;
   ASSERT_TRUE(gyro.rotationsToEnd(t0, t1, 60, bias, &R));
@@ -65,13 +71,7 @@ TEST(GyroHistory, VaryingRateMatchesFineIntegration) {
 // the midpoint rule's error for a varying one.
 TEST(GyroHistory, RotationBetweenTwoTimes) {
   const Eigen::Vector3d rate(0.5, -1.2, 0.8), bias(0.01, 0.02, -0.03);
-  GyroHistory constant;
-  for (int i = 0; i <= 200; ++i) {
-    ImuSample s;
-    s.t = 10.0 + i * 0.005;
-    s.gyr = rate + bias;
-    constant.add(s);
-  }
+  const GyroHistory constant = constantRateHistory(rate, bias);
   Eigen::Matrix3d R;
   ASSERT_TRUE(constant.rotationBetween(10.2, 10.3, bias, &R));
   EXPECT_LT(angleBetween(R, expSO3(-rate * 0.1)), 1e-9);

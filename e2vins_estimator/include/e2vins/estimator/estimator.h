@@ -144,6 +144,7 @@ class Estimator {
   // Undoes an initialization its first solve contradicts; the window's
   // frames stay for the next attempt.
   void refuseInitialization();
+  void slideBeforeInitialization(bool keyframe);
   void optimize(EstimatorResult* result);
   void solveOnce(double* solve_ms, int* num_features, WeightRound* round);
   void propagateLatest(const ImuSample& sample);
