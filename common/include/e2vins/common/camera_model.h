@@ -1,6 +1,8 @@
 // Camera models read from VINS-Fusion style calibration YAMLs:
 //   model_type: PINHOLE         (radial-tangential k1 k2 p1 p2)
+//   model_type: PINHOLE_FULL    (rational radial k1..k6 + tangential p1 p2, OpenCV's full model)
 //   model_type: KANNALA_BRANDT  (equidistant fisheye k2 k3 k4 k5, mu mv u0 v0)
+//   model_type: MEI             (unified omnidirectional xi + radial-tangential, gamma1 gamma2 u0 v0)
 #pragma once
 
 #include <memory>
@@ -88,6 +90,66 @@ class KannalaBrandtCamera : public CameraModel {
                            Eigen::Matrix<double, 2, 3>* jacobian) const override;
   double focalLength() const override { return 0.5 * (p_.mu + p_.mv); }
   const Params& params() const { return p_; }
+
+ private:
+  Params p_;
+};
+
+// Pinhole with OpenCV's rational radial term
+//   (1 + k1 r2 + k2 r4 + k3 r6) / (1 + k4 r2 + k5 r4 + k6 r6)
+// and the same tangential term as PinholeCamera.
+class PinholeFullCamera : public CameraModel {
+ public:
+  struct Params {
+    int width = 0, height = 0;
+    double fx = 0, fy = 0, cx = 0, cy = 0;
+    double k1 = 0, k2 = 0, k3 = 0, k4 = 0, k5 = 0, k6 = 0, p1 = 0, p2 = 0;
+  };
+  explicit PinholeFullCamera(const Params& params);
+
+  std::string typeName() const override { return "PINHOLE_FULL"; }
+  Eigen::Vector3d lift(const Eigen::Vector2d& pixel) const override;
+  bool project(const Eigen::Vector3d& point, Eigen::Vector2d* pixel) const override;
+  bool projectWithJacobian(const Eigen::Vector3d& point, Eigen::Vector2d* pixel,
+                           Eigen::Matrix<double, 2, 3>* jacobian) const override;
+  double focalLength() const override { return 0.5 * (p_.fx + p_.fy); }
+  const Params& params() const { return p_; }
+
+  // Normalized undistorted -> normalized distorted, with its 2x2 Jacobian.
+  Eigen::Vector2d distort(const Eigen::Vector2d& xy, Eigen::Matrix2d* jacobian = nullptr) const;
+
+ private:
+  // The rational term has poles; points past the first one do not project.
+  bool inDistortionDomain(const Eigen::Vector2d& xy) const;
+  Params p_;
+};
+
+// Mei's unified model: the point goes to the unit sphere, is seen from xi
+// behind the sphere's centre, then radial-tangential distortion and gamma.
+class MeiCamera : public CameraModel {
+ public:
+  struct Params {
+    int width = 0, height = 0;
+    double xi = 0;
+    double k1 = 0, k2 = 0, p1 = 0, p2 = 0;
+    double gamma1 = 0, gamma2 = 0, u0 = 0, v0 = 0;
+  };
+  explicit MeiCamera(const Params& params);
+
+  std::string typeName() const override { return "MEI"; }
+  // Pixels outside the model's image circle (xi > 1) lift to its rim.
+  Eigen::Vector3d lift(const Eigen::Vector2d& pixel) const override;
+  // Refuses the origin and directions past the fold of the projection
+  // (angle from the axis with cos < -min(xi, 1/xi)), where it is not one-to-one.
+  bool project(const Eigen::Vector3d& point, Eigen::Vector2d* pixel) const override;
+  bool projectWithJacobian(const Eigen::Vector3d& point, Eigen::Vector2d* pixel,
+                           Eigen::Matrix<double, 2, 3>* jacobian) const override;
+  // Pixels per radian at the image centre: gamma is scaled by 1 + xi there.
+  double focalLength() const override { return 0.5 * (p_.gamma1 + p_.gamma2) / (1 + p_.xi); }
+  const Params& params() const { return p_; }
+
+  // Undistorted -> distorted coordinates on the unified plane, with the 2x2 Jacobian.
+  Eigen::Vector2d distort(const Eigen::Vector2d& xy, Eigen::Matrix2d* jacobian = nullptr) const;
 
  private:
   Params p_;
