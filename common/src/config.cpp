@@ -62,6 +62,37 @@ CameraConfig readCamera(YamlReader& yaml, int index, bool use_imu, const std::st
   return camera;
 }
 
+// One line says how the noise values are read: a config written for VINS-Fusion
+// and one with Kalibr densities differ by about 2/dt (400x at 200 Hz) in the
+// information the IMU carries.
+void readImuNoiseConvention(YamlReader& yaml, Config& c) {
+  const std::string convention = yaml.optionalString("imu_noise_convention", "per_sample");
+  if (convention == "per_sample") {
+    c.imu_noise_convention = ImuNoiseConvention::kPerSample;
+    c.warnings.push_back("IMU noise read as VINS-Fusion reads it: acc_n/gyr_n per sample, acc_w/gyr_w per sample "
+                         "step (set imu_noise_convention: continuous for Kalibr densities); the estimator rescales "
+                         "it from the data");
+  } else if (convention == "continuous") {
+    c.imu_noise_convention = ImuNoiseConvention::kContinuous;
+  } else {
+    yaml.fail("imu_noise_convention", "expected per_sample or continuous, got '" + convention + "'");
+  }
+}
+
+// VINS-Fusion's camera model keeps the calibration file's image size
+// whatever the config says (VINS-Fusion's KITTI raw and simulation configs
+// disagree with their camera files); so do we, with a warning.
+void takeImageSizeFromCalibration(Config& c) {
+  if (c.cameras.empty() || !c.cameras[0].model) return;
+  const CameraModel& model = *c.cameras[0].model;
+  if (model.width() == c.image_width && model.height() == c.image_height) return;
+  c.warnings.push_back("image size " + std::to_string(c.image_width) + "x" + std::to_string(c.image_height) +
+                       " differs from calibration " + c.cameras[0].calib_file + " (" + std::to_string(model.width()) +
+                       "x" + std::to_string(model.height()) + "): using the calibration's, as VINS-Fusion does");
+  c.image_width = model.width();
+  c.image_height = model.height();
+}
+
 void readDynamicityKeys(YamlReader& yaml, Config& c) {
   c.event_topic = yaml.optionalString("event_topic", "");
   c.event_window = yaml.optionalDouble("event_window", c.event_window);
@@ -178,8 +209,10 @@ Config loadConfig(const std::string& yaml_path) {
     c.acc_w = yaml.requireDouble("acc_w");
     c.gyr_w = yaml.requireDouble("gyr_w");
     c.g_norm = yaml.requireDouble("g_norm");
+    readImuNoiseConvention(yaml, c);
   } else {
-    for (const char* key : {"acc_n", "gyr_n", "acc_w", "gyr_w", "g_norm"}) yaml.markKnown(key);
+    for (const char* key : {"acc_n", "gyr_n", "acc_w", "gyr_w", "g_norm", "imu_noise_convention"})
+      yaml.markKnown(key);
   }
   c.estimate_td = yaml.optionalBool("estimate_td", false);
   c.td = yaml.optionalDouble("td", 0.0, -1.0, 1.0);
@@ -202,6 +235,7 @@ Config loadConfig(const std::string& yaml_path) {
     c.unknown_keys.push_back(key);
     c.warnings.push_back("unknown key '" + key + "' ignored");
   }
+  takeImageSizeFromCalibration(c);
   validateConfig(c);
   return c;
 }

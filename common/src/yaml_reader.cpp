@@ -10,6 +10,20 @@
 namespace e2vins {
 namespace {
 
+// OpenCV keeps a comment after an unquoted value ("dyna_on: true # note") in
+// the string; YAML ends the value at a '#' that follows whitespace. (A quoted
+// value with " #" inside is cut too: no key of ours needs one.)
+std::string withoutTrailingComment(std::string value) {
+  for (size_t i = 0; i < value.size(); ++i)
+    if (value[i] == '#' && (i == 0 || value[i - 1] == ' ' || value[i - 1] == '\t')) {
+      value.resize(i);
+      break;
+    }
+  value.erase(value.find_last_not_of(" \t") + 1);
+  value.erase(0, std::min(value.size(), value.find_first_not_of(" \t")));
+  return value;
+}
+
 std::string firstLine(const std::string& text) {
   const auto end = text.find('\n');
   return end == std::string::npos ? text : text.substr(0, end);
@@ -65,7 +79,7 @@ std::string YamlReader::requireString(const std::string& key) {
   const cv::FileNode n = node(key);
   if (n.empty()) fail(key, "missing required key");
   if (!n.isString()) fail(key, "expected a string");
-  return static_cast<std::string>(n);
+  return withoutTrailingComment(static_cast<std::string>(n));
 }
 
 int YamlReader::requireInt(const std::string& key, int min_value, int max_value) {
@@ -152,11 +166,7 @@ bool YamlReader::optionalBool(const std::string& key, bool fallback) {
     return fromInt(rounded);
   }
   if (n.isString()) {
-    std::string value = static_cast<std::string>(n);
-    const size_t hash = value.find('#');
-    if (hash != std::string::npos) value = value.substr(0, hash);
-    value.erase(value.find_last_not_of(" \t") + 1);
-    value.erase(0, std::min(value.size(), value.find_first_not_of(" \t")));
+    const std::string value = withoutTrailingComment(static_cast<std::string>(n));
     if (value == "true" || value == "True" || value == "1") return true;
     if (value == "false" || value == "False" || value == "0") return false;
   }

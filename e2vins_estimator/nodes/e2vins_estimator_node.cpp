@@ -21,6 +21,7 @@
 #include "image_msg_check.h"
 #include "e2vins/common/config.h"
 #include "node_config.h"
+#include "e2vins/estimator/estimator.h"
 #include "e2vins/estimator/pipeline.h"
 #include "e2vins/feature_tracker/grayscale.h"
 #include "e2vins/estimator/weights_image.h"
@@ -231,6 +232,10 @@ int main(int argc, char** argv) {
   ros::NodeHandle nh, pnh("~");
   e2vins::Config config;
   if (!e2vins::loadNodeConfig(pnh, "e2vins_estimator", &config)) return 1;
+  if (const std::string reason = e2vins::unsupportedConfigReason(config); !reason.empty()) {
+    ROS_FATAL("e2vins_estimator: %s", reason.c_str());
+    return 1;
+  }
   std::string mode;
   if (pnh.getParam("mode", mode) && !e2vins::parseDynamicityMode(mode, &config.dynamicity_mode)) {
     ROS_FATAL("e2vins_estimator: ~mode: expected off, residual or events, got '%s'", mode.c_str());

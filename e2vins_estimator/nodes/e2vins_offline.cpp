@@ -21,6 +21,7 @@
 #include <sensor_msgs/Imu.h>
 
 #include "e2vins/common/config.h"
+#include "e2vins/estimator/estimator.h"
 #include "e2vins/estimator/pipeline.h"
 #include "e2vins/event_frontend/event_codec.h"
 #include "e2vins/event_frontend/event_text_reader.h"
@@ -192,6 +193,10 @@ int main(int argc, char** argv) {
     std::cerr << "e2vins_offline: " << e.what() << "\n";
     return 1;
   }
+  if (const std::string reason = e2vins::unsupportedConfigReason(config); !reason.empty()) {
+    std::cerr << "e2vins_offline: " << reason << "\n";
+    return 1;
+  }
   // Events from a text file stand in for an event topic.
   if (!options.events_txt.empty() && config.event_topic.empty()) config.event_topic = "file:" + options.events_txt;
   for (const std::string& warning : config.warnings) std::cerr << "e2vins_offline: warning: " << warning << "\n";
@@ -343,6 +348,7 @@ int main(int argc, char** argv) {
   summary.set("init_refused_by_first_solve", static_cast<int64_t>(stats.init_refused_by_first_solve));
   summary.set("tracks_dropped_as_moving", static_cast<int64_t>(stats.tracks_dropped_as_moving));
   summary.set("frames_at_rest", static_cast<int64_t>(stats.frames_at_rest));
+  summary.set("imu_noise_sigma_scale", stats.imu_noise_sigma_scale);
   summary.set("images", static_cast<int64_t>(stats.images));
   if (config.stereo()) {
     summary.set("right_images", static_cast<int64_t>(stats.right_images));

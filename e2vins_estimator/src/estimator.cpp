@@ -9,6 +9,7 @@
 
 #include "e2vins/estimator/imu_consistency.h"
 #include "e2vins/estimator/imu_factor.h"
+#include "e2vins/estimator/imu_noise_scale.h"
 #include "e2vins/estimator/initialization.h"
 #include "e2vins/estimator/pose_manifold.h"
 #include "e2vins/estimator/reprojection_factor.h"
@@ -66,6 +67,10 @@ constexpr double kPixelSigma = 1.5;
 constexpr double kInitFrameSpacing = 0.2;
 // Velocity (m/s) of a window frame at a detected standstill.
 constexpr double kStandstillVelocitySigma = 0.02;
+// The first solve after initialization is repeated until the IMU noise
+// correction moves the variance by less than this factor, at most this often.
+constexpr double kImuNoiseSettledStep = 1.5;
+constexpr int kImuNoiseSettleSolves = 6;
 // Longest window (s) an initialization attempt uses.
 constexpr double kMaxInitWindowSpan = 4.0;
 // Iterations of the first solve after initialization, which pulls the
@@ -204,10 +209,7 @@ Estimator::Estimator(const Config& config, const EstimatorOptions& options)
                 (config.cameras.empty() || !config.cameras[0].model
                      ? 460.0
                      : config.cameras[0].model->focalLength())) {
-  noise_.acc_n = config.acc_n;
-  noise_.gyr_n = config.gyr_n;
-  noise_.acc_w = config.acc_w;
-  noise_.gyr_w = config.gyr_w;
+  noise_ = imuNoiseOf(config);
   gravity_ = Eigen::Vector3d(0, 0, config.g_norm);
   loadCalibrationFromConfig();
   clearLatestState();
@@ -273,6 +275,7 @@ void Estimator::restart() {
   clearLatestState();
   init_gyro_bias_.setZero();
   last_keyframe_ = true;
+  imu_noise_scale_ = ImuNoiseScale();  // a replayed stream starts as a fresh estimator would
   loadCalibrationFromConfig();
 }
 
@@ -472,6 +475,7 @@ EstimatorResult Estimator::processFrame(const FeatureFrame& frame) {
   res.pose.p = posePosition(slots_[frame_count_].pose);
   res.pose.q = poseRotation(slots_[frame_count_].pose);
   res.velocity = Eigen::Map<const Eigen::Vector3d>(slots_[frame_count_].speedbias);
+  res.imu_noise_sigma_scale = imu_noise_scale_.sigma();
   const auto slide_start = std::chrono::steady_clock::now();
   slideWindow(keyframe);
   res.marginalization_ms =
@@ -583,6 +587,13 @@ void Estimator::optimize(EstimatorResult* result) {
   const int max_rounds = std::max(1, config_.alternating_max_iter);
   double solve_ms = 0.0;
   int rounds = 0;
+  if (solves_since_init_ == 0) {
+    for (int i = 0; i < kImuNoiseSettleSolves; ++i) {
+      WeightRound info;
+      solveOnce(&solve_ms, &result->features, &info, true);
+      if (std::abs(std::log(last_imu_noise_step_)) < std::log(kImuNoiseSettledStep)) break;
+    }
+  }
   for (int round = 0; round < max_rounds; ++round) {
     WeightRound info;
     info.round = round;
@@ -601,7 +612,7 @@ void Estimator::optimize(EstimatorResult* result) {
   result->alternating_rounds = rounds;
 }
 
-void Estimator::solveOnce(double* solve_ms, int* num_features, WeightRound* round) {
+void Estimator::solveOnce(double* solve_ms, int* num_features, WeightRound* round, bool settling_imu_noise) {
   ceres::Problem::Options po;
   po.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
@@ -638,6 +649,7 @@ void Estimator::solveOnce(double* solve_ms, int* num_features, WeightRound* roun
     problem.AddResidualBlock(store.keep(new BiasPriorFactor(Eigen::Vector3d::Zero(), init_gyro_bias_)), nullptr,
                              slots_[0].speedbias);
   }
+  std::vector<ceres::ResidualBlockId> imu_blocks;
   for (int k = 1; k <= frame_count_; ++k) {
     const auto& pre = slots_[k].pre;
     if (!pre || pre->sumDt() <= 0 || pre->sumDt() > kMaxImuInterval) continue;
@@ -645,8 +657,9 @@ void Estimator::solveOnce(double* solve_ms, int* num_features, WeightRound* roun
     if ((ba - pre->linearizedBa()).norm() > kRepropagateAccBias ||
         (bg - pre->linearizedBg()).norm() > kRepropagateGyroBias)
       pre->repropagate(ba, bg);
-    problem.AddResidualBlock(store.keep(new ImuFactor(pre, gravity_)), nullptr, slots_[k - 1].pose,
-                             slots_[k - 1].speedbias, slots_[k].pose, slots_[k].speedbias);
+    imu_blocks.push_back(problem.AddResidualBlock(store.keep(new ImuFactor(pre, gravity_, imu_noise_scale_.variance())),
+                                                  nullptr, slots_[k - 1].pose, slots_[k - 1].speedbias,
+                                                  slots_[k].pose, slots_[k].speedbias));
   }
   // A frame seen at a standstill has no velocity: movers crossing the view
   // cannot drag the window while the IMU and the static tracks agree.
@@ -656,10 +669,12 @@ void Estimator::solveOnce(double* solve_ms, int* num_features, WeightRound* roun
                                slots_[k].speedbias);
   const VisualBlocks blocks = visualBlocks(config_.estimate_td);
   int n_features = 0;
+  std::vector<double*> inverse_depths;
   for (auto& kv : features_.tracks()) {
     FeatureTrack& f = kv.second;
     if (!features_.usable(f, windowSize()) || f.inv_depth <= 0) continue;
     ++n_features;
+    inverse_depths.push_back(&f.inv_depth);
     const double* weight = &weights_[f.id].weight;
     ceres::LossFunction* loss = store.keep(new WeightedLoss(robust_loss_.get(), weight));
     for (const VisualResidual& r : visualResiduals(f, blocks, &store)) problem.AddResidualBlock(r.cost, loss, r.blocks);
@@ -685,11 +700,32 @@ void Estimator::solveOnce(double* solve_ms, int* num_features, WeightRound* roun
   ceres::Solver::Summary summary;
   ceres::Solve(so, &problem, &summary);
   *solve_ms += summary.total_time_in_seconds * 1000.0;
-  if (round->round == 0) ++solves_since_init_;
+  if (round->round == 0 && !(refine_init && settling_imu_noise)) ++solves_since_init_;
   round->initial_cost = summary.initial_cost;
   round->final_cost = summary.final_cost;
   if (config_.estimate_td) td_ = td_block_[0];
+  last_imu_noise_step_ = 1.0;
+  if (round->round == 0 && initialized_) updateImuNoiseScale(problem, imu_blocks, inverse_depths, refine_init);
   gaugeFix(p0, q0);
+}
+
+std::string unsupportedConfigReason(const Config& config) {
+  if (!config.use_imu)
+    return config.source_file + ": imu: 0 (visual odometry without an IMU) is not supported yet; set imu: 1 and "
+           "imu_topic";
+  return "";
+}
+
+// The stated IMU noise is corrected by what the solved window says: VINS
+// configs' per-sample values, Kalibr densities pasted into them and plain
+// guesses differ from the truth by up to ~20x in sigma.
+// The first solve after initialization takes the whole correction at once
+// (the caller solves again while it moves): a window misweighted by 400x
+// would otherwise fail that solve and be refused.
+void Estimator::updateImuNoiseScale(ceres::Problem& problem, const std::vector<ceres::ResidualBlockId>& imu_blocks,
+                                    const std::vector<double*>& inverse_depths, bool first_solve) {
+  const ResidualGroupFit fit = residualGroupFit(problem, imu_blocks, inverse_depths);
+  last_imu_noise_step_ = imu_noise_scale_.update(fit, first_solve ? 1.0 : ImuNoiseScale::kGain);
 }
 
 // Undoes the drift of the unobservable directions (position, yaw) of slot 0.
@@ -884,7 +920,7 @@ void Estimator::slideWindow(bool marginalize_oldest) {
       const auto& pre = slots_[1].pre;
       if (pre && pre->sumDt() > 0 && pre->sumDt() <= kMaxImuInterval) {
         MarginalizationResidual r;
-        r.cost = store.keep(new ImuFactor(pre, gravity_));
+        r.cost = store.keep(new ImuFactor(pre, gravity_, imu_noise_scale_.variance()));
         r.blocks = {slots_[0].pose, slots_[0].speedbias, slots_[1].pose, slots_[1].speedbias};
         r.drop = {0, 1};
         marg.addResidual(r);

@@ -8,11 +8,11 @@
 namespace e2vins {
 
 ImuFactor::ImuFactor(std::shared_ptr<const ImuPreintegration> preintegration,
-                     const Eigen::Vector3d& gravity)
+                     const Eigen::Vector3d& gravity, double variance_scale)
     : pre_(std::move(preintegration)), gravity_(gravity) {
   // Whitening S with S^T S = P^-1. A tiny floor keeps a degenerate (very
   // short) interval from producing an infinite information.
-  Eigen::Matrix<double, 15, 15> cov = pre_->covariance();
+  Eigen::Matrix<double, 15, 15> cov = variance_scale * pre_->covariance();
   cov.diagonal().array() += 1e-14;
   const Eigen::Matrix<double, 15, 15> info =
       cov.ldlt().solve(Eigen::Matrix<double, 15, 15>::Identity());

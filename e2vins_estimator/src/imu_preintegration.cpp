@@ -12,6 +12,16 @@ bool isFinite(const ImuSample& s) {
 }
 }  // namespace
 
+ImuNoise imuNoiseOf(const Config& config) {
+  ImuNoise noise;
+  noise.acc_n = config.acc_n;
+  noise.gyr_n = config.gyr_n;
+  noise.acc_w = config.acc_w;
+  noise.gyr_w = config.gyr_w;
+  noise.per_sample = config.imu_noise_convention == ImuNoiseConvention::kPerSample;
+  return noise;
+}
+
 ImuPreintegration::ImuPreintegration(const ImuSample& first, const Eigen::Vector3d& ba,
                                      const Eigen::Vector3d& bg, const ImuNoise& noise)
     : noise_(noise) {
@@ -91,11 +101,13 @@ void ImuPreintegration::integrate(const ImuSample& a, const ImuSample& b) {
   G.block<3, 3>(kV, 3) = dt * dacc_dbg;
   G.block<3, 3>(kBa, 6).setIdentity();
   G.block<3, 3>(kBg, 9).setIdentity();
+  const double white_per_variance = noise_.per_sample ? 0.5 : 1.0 / dt;
+  const double walk_per_variance = noise_.per_sample ? dt * dt : dt;
   Eigen::Matrix<double, 12, 1> q_diag;
-  q_diag << Eigen::Vector3d::Constant(noise_.acc_n * noise_.acc_n / dt),
-      Eigen::Vector3d::Constant(noise_.gyr_n * noise_.gyr_n / dt),
-      Eigen::Vector3d::Constant(noise_.acc_w * noise_.acc_w * dt),
-      Eigen::Vector3d::Constant(noise_.gyr_w * noise_.gyr_w * dt);
+  q_diag << Eigen::Vector3d::Constant(noise_.acc_n * noise_.acc_n * white_per_variance),
+      Eigen::Vector3d::Constant(noise_.gyr_n * noise_.gyr_n * white_per_variance),
+      Eigen::Vector3d::Constant(noise_.acc_w * noise_.acc_w * walk_per_variance),
+      Eigen::Vector3d::Constant(noise_.gyr_w * noise_.gyr_w * walk_per_variance);
 
   covariance_ = F * covariance_ * F.transpose() + G * q_diag.asDiagonal() * G.transpose();
   covariance_ = 0.5 * (covariance_ + covariance_.transpose());

@@ -434,6 +434,7 @@ Pipeline::BackEndOutcome Pipeline::runBackEnd(const FeatureFrame& frame, FrameRe
   guard_logged_this_frame_ = false;
   const EstimatorResult result = estimator_->processFrame(frame);
   report.at_rest = result.at_rest;
+  report.imu_noise_sigma_scale = result.imu_noise_sigma_scale;
   if (result.init_attempted) {
     report.init_attempted = true;
     report.init_refused_by_first_solve = result.init_attempt.diagnostics.refused_at == "first_solve";
@@ -477,6 +478,17 @@ Pipeline::BackEndOutcome Pipeline::runBackEnd(const FeatureFrame& frame, FrameRe
   return outcome;
 }
 
+// One line whenever the correction has doubled or halved since the last.
+void Pipeline::noteImuNoiseScale(double sigma_scale) {
+  if (std::abs(std::log2(sigma_scale / logged_imu_noise_sigma_scale_)) >= 1.0) {
+    logged_imu_noise_sigma_scale_ = sigma_scale;
+    char line[160];
+    std::snprintf(line, sizeof(line), "IMU noise: the window's residuals say the stated sigma x%.3g", sigma_scale);
+    log(line);
+  }
+  stats_.imu_noise_sigma_scale = sigma_scale;
+}
+
 void Pipeline::collectBackEnd() {
   std::deque<BackEndOutcome> finished;
   {
@@ -494,6 +506,7 @@ void Pipeline::collectBackEnd() {
     }
     if (report.init_attempted) ++stats_.init_attempts;
     if (report.at_rest) ++stats_.frames_at_rest;
+    if (report.pose_valid) noteImuNoiseScale(report.imu_noise_sigma_scale);
     if (report.init_refused_by_first_solve) ++stats_.init_refused_by_first_solve;
     if (report.initialized && !stats_.initialized) {
       stats_.initialized = true;

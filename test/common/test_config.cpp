@@ -157,10 +157,31 @@ TEST_F(ConfigTest, MissingCalibrationFileIsNamed) {
   EXPECT_NE(expectError(keys, "cam0_calib").find("nowhere/cam0.yaml"), std::string::npos);
 }
 
-TEST_F(ConfigTest, ImageSizeMustMatchTheCalibration) {
+// As VINS-Fusion: the calibration's size wins, with a warning naming both.
+TEST_F(ConfigTest, ImageSizeThatDisagreesWithTheCalibrationIsTakenFromIt) {
   auto keys = validKeys();
   keys["image_width"] = "640";
-  expectError(keys, "image_width");
+  const Config c = loadConfig(write(keys));
+  EXPECT_EQ(c.image_width, 752);
+  EXPECT_EQ(c.image_height, 480);
+  bool warned = false;
+  for (const std::string& w : c.warnings)
+    warned |= w.find("640x480") != std::string::npos && w.find("752x480") != std::string::npos;
+  EXPECT_TRUE(warned);
+}
+
+TEST_F(ConfigTest, ImuNoiseConventionIsPerSampleUnlessSaidOtherwise) {
+  auto keys = validKeys();
+  Config c = loadConfig(write(keys));
+  EXPECT_EQ(c.imu_noise_convention, ImuNoiseConvention::kPerSample);
+  bool warned = false;
+  for (const std::string& w : c.warnings) warned |= w.find("per sample") != std::string::npos;
+  EXPECT_TRUE(warned);
+  keys["imu_noise_convention"] = "continuous  # densities";
+  c = loadConfig(write(keys));
+  EXPECT_EQ(c.imu_noise_convention, ImuNoiseConvention::kContinuous);
+  keys["imu_noise_convention"] = "kalibr";
+  EXPECT_NE(expectError(keys, "imu_noise_convention").find("kalibr"), std::string::npos);
 }
 
 TEST_F(ConfigTest, UnknownDynamicityModeIsNamed) {

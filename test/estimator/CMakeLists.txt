@@ -1,6 +1,7 @@
 if(TARGET e2vins_estimator)
   e2vins_add_gtest(test_imu_preintegration SOURCES test_imu_preintegration.cpp LIBS e2vins_estimator)
   e2vins_add_gtest(test_estimator_factors SOURCES test_factors.cpp LIBS e2vins_estimator)
+  e2vins_add_gtest(test_imu_noise_scale SOURCES test_imu_noise_scale.cpp LIBS e2vins_estimator)
   e2vins_add_gtest(test_standstill SOURCES test_standstill.cpp LIBS e2vins_estimator)
   e2vins_add_gtest(test_marginalization SOURCES test_marginalization.cpp LIBS e2vins_estimator)
   e2vins_add_gtest(test_estimator SOURCES test_estimator.cpp LIBS e2vins_estimator)

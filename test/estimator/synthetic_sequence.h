@@ -62,6 +62,7 @@ class SyntheticSequence {
     config_.gyr_n = 0.002;
     config_.acc_w = 1e-4;
     config_.gyr_w = 1e-5;
+    config_.imu_noise_convention = e2vins::ImuNoiseConvention::kContinuous;  // as drawn below
     config_.max_solver_time = 10.0;  // iterations bound the solve, not the clock
     config_.max_num_iterations = 8;
     config_.dynamicity_mode = e2vins::DynamicityMode::kOff;

@@ -414,3 +414,27 @@ TEST(FeatureManager, KeyframeByParallax) {
   EXPECT_EQ(fm2.tracks().at(0).obs.size(), 2u);
   EXPECT_NEAR(fm2.tracks().at(0).obs[1].pt.x(), -0.5 + 0.06, 1e-12);
 }
+
+// Stated IMU noise 20x too small or too large (sigma) still gives the
+// accuracy of the right one: the window's residuals correct it.
+TEST(Estimator, MisstatedImuNoiseIsCorrectedFromTheData) {
+  for (double stated : {0.05, 20.0}) {
+    SyntheticSequence seq;
+    Config config = seq.config();
+    config.acc_n *= stated;
+    config.gyr_n *= stated;
+    config.acc_w *= stated;
+    config.gyr_w *= stated;
+    Estimator est(config, deterministic());
+    const RunOutput out = run(seq, est, 16.0);
+    for (const auto& r : out.resets) ADD_FAILURE() << "stated x" << stated << ": reset: " << r;
+    ASSERT_GT(out.est_p.size(), 120u) << "stated x" << stated;
+    const double rmse = e2vins_test::alignedRmse(out.est_p, out.gt_p);
+    const double correction = out.results.back().imu_noise_sigma_scale;
+    std::printf("stated noise x%g: corrected by x%.3g (ideal x%.3g), ATE %.4f m (%.3f %% of path)\n", stated,
+                correction, 1 / stated, rmse, 100 * rmse / out.path_length);
+    EXPECT_LT(rmse, 0.005 * out.path_length) << "stated x" << stated;
+    // Within a factor 2.5 of the ideal: the visual weights are not exact either.
+    EXPECT_LT(std::abs(std::log(correction * stated)), std::log(2.5)) << "stated x" << stated;
+  }
+}

@@ -213,3 +213,48 @@ TEST(ImuPreintegration, ResidualIsZeroAtTruthAndPredictInvertsIt) {
   const auto r2 = pre.residual(si.p, si.q, si.v, z, z, pj, qj, vj, z, z, m.gravity());
   EXPECT_LT(r2.norm(), 1e-10);
 }
+
+// VINS-Fusion's per-sample values at a fixed rate are the densities
+// n * sqrt(dt / 2) (white noise: the step averages two samples) and
+// w * sqrt(dt) (bias walk: a step moves the bias by w * dt).
+TEST(ImuPreintegration, PerSampleNoiseEqualsItsDensityAtTheSampleRate) {
+  const AnalyticMotion m;
+  const double dt = 1.0 / 200.0;
+  ImuNoise per_sample;
+  per_sample.acc_n = 0.1;
+  per_sample.gyr_n = 0.01;
+  per_sample.acc_w = 0.001;
+  per_sample.gyr_w = 1e-4;
+  per_sample.per_sample = true;
+  ImuNoise density;
+  density.acc_n = per_sample.acc_n * std::sqrt(dt / 2);
+  density.gyr_n = per_sample.gyr_n * std::sqrt(dt / 2);
+  density.acc_w = per_sample.acc_w * std::sqrt(dt);
+  density.gyr_w = per_sample.gyr_w * std::sqrt(dt);
+  ImuPreintegration a(m.imu(0.0), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), per_sample);
+  ImuPreintegration b(m.imu(0.0), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), density);
+  for (int k = 1; k <= 40; ++k) {
+    a.push(m.imu(k * dt));
+    b.push(m.imu(k * dt));
+  }
+  const double scale = b.covariance().cwiseAbs().maxCoeff();
+  EXPECT_LT((a.covariance() - b.covariance()).cwiseAbs().maxCoeff(), 1e-9 * scale);
+  // The same per-sample values at twice the rate carry more information per
+  // second (VINS-Fusion's model), unlike a density.
+  ImuPreintegration fast(m.imu(0.0), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), per_sample);
+  for (int k = 1; k <= 80; ++k) fast.push(m.imu(k * dt / 2));
+  EXPECT_LT(fast.covariance()(e2vins::kV, e2vins::kV), 0.6 * a.covariance()(e2vins::kV, e2vins::kV));
+}
+
+TEST(ImuPreintegration, ConfigNoiseKeepsItsConvention) {
+  e2vins::Config config;
+  config.acc_n = 0.3;
+  config.gyr_w = 2e-5;
+  config.imu_noise_convention = e2vins::ImuNoiseConvention::kContinuous;
+  ImuNoise noise = e2vins::imuNoiseOf(config);
+  EXPECT_EQ(noise.acc_n, 0.3);
+  EXPECT_EQ(noise.gyr_w, 2e-5);
+  EXPECT_FALSE(noise.per_sample);
+  config.imu_noise_convention = e2vins::ImuNoiseConvention::kPerSample;
+  EXPECT_TRUE(e2vins::imuNoiseOf(config).per_sample);
+}

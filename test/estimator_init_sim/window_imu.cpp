@@ -26,11 +26,7 @@ ImuSample imuAt(const std::vector<ImuSample>& imu, double t) {
 std::vector<std::shared_ptr<ImuPreintegration>> preintegrateWindow(const std::vector<double>& frame_times,
                                                                    const std::vector<ImuSample>& imu,
                                                                    const Config& config) {
-  ImuNoise noise;
-  noise.acc_n = config.acc_n;
-  noise.gyr_n = config.gyr_n;
-  noise.acc_w = config.acc_w;
-  noise.gyr_w = config.gyr_w;
+  const ImuNoise noise = e2vins::imuNoiseOf(config);
   std::vector<std::shared_ptr<ImuPreintegration>> out(frame_times.size());
   if (imu.empty()) return out;
   for (size_t k = 1; k < frame_times.size(); ++k) {

@@ -143,7 +143,9 @@ void writeConfigFiles(const std::string& out_dir, const SequenceGenerator& g) {
     << "freq: 10\nF_threshold: 1.0\nshow_track: 1\nflow_back: 1\n\n"
     << "max_solver_time: 0.04\nmax_num_iterations: 8\nkeyframe_parallax: 10.0\n\n"
     << "acc_n: " << num(o.imu.acc_n) << "\ngyr_n: " << num(o.imu.gyr_n) << "\nacc_w: " << num(o.imu.acc_w)
-    << "\ngyr_w: " << num(o.imu.gyr_w) << "\ng_norm: " << num(o.imu.g_norm) << "\n\n"
+    << "\ngyr_w: " << num(o.imu.gyr_w) << "\ng_norm: " << num(o.imu.g_norm)
+    << "\n# densities, as the simulator draws them (VINS-Fusion's per-sample values: per_sample)"
+    << "\nimu_noise_convention: continuous\n\n"
     << "estimate_td: 0\ntd: 0.0\n\n"
     << "event_topic: " << quoted(o.events ? l.event_topic : "") << "\n"
     // The method's keys at the library defaults, so that the two never drift apart.

@@ -17,6 +17,9 @@
 namespace e2vins {
 
 enum class DynamicityMode { kOff, kResidual, kEvents };
+// How acc_n, gyr_n, acc_w, gyr_w are meant (DESIGN.md §4). A VINS-format
+// config means VINS-Fusion's per-sample values unless it says otherwise.
+enum class ImuNoiseConvention { kPerSample, kContinuous };
 const char* toString(DynamicityMode mode);
 // Parses "off" | "residual" | "events"; returns false for anything else.
 bool parseDynamicityMode(const std::string& text, DynamicityMode* mode);
@@ -79,8 +82,10 @@ struct Config {
   // key): a matching bias of 0.02 px is already 0.5 % of depth at 4 px.
   double stereo_min_disparity = 4.0;
 
-  // IMU noise (continuous time)
+  // IMU noise, in the convention below (key imu_noise_convention:
+  // per_sample as VINS-Fusion reads them, or continuous densities).
   double acc_n = 0.1, gyr_n = 0.01, acc_w = 0.001, gyr_w = 1e-4;
+  ImuNoiseConvention imu_noise_convention = ImuNoiseConvention::kPerSample;
   double g_norm = 9.81;
 
   // time offset camera vs IMU

@@ -27,6 +27,7 @@
 #include "e2vins/common/config.h"
 #include "e2vins/common/types.h"
 #include "e2vins/estimator/feature_manager.h"
+#include "e2vins/estimator/imu_noise_scale.h"
 #include "e2vins/estimator/imu_preintegration.h"
 #include "e2vins/estimator/initialization.h"
 #include "e2vins/estimator/marginalization.h"
@@ -68,6 +69,8 @@ struct EstimatorResult {
   bool at_rest = false;         // the camera stood still at this frame (zero-velocity update)
   bool init_attempted = false;  // init_attempt holds this frame's attempt
   InitAttempt init_attempt;
+  // Factor the stated IMU noise sigma is corrected by (imu_noise_scale.h).
+  double imu_noise_sigma_scale = 1.0;
 };
 
 // What the weight update sees after each solve of a frame.
@@ -96,6 +99,9 @@ using WeightUpdateFn = std::function<bool(const std::map<int64_t, double>& resid
                                           std::map<int64_t, FeatureWeightState>* weights)>;
 
 struct VisualBlocks;  // estimator.cpp
+
+// Why the estimator cannot run a config that loads (empty if it can).
+std::string unsupportedConfigReason(const Config& config);
 
 class Estimator {
  public:
@@ -146,7 +152,8 @@ class Estimator {
   void refuseInitialization();
   void slideBeforeInitialization(bool keyframe);
   void optimize(EstimatorResult* result);
-  void solveOnce(double* solve_ms, int* num_features, WeightRound* round);
+  // settling_imu_noise: a repeat of the first solve that only corrects the IMU noise.
+  void solveOnce(double* solve_ms, int* num_features, WeightRound* round, bool settling_imu_noise = false);
   void propagateLatest(const ImuSample& sample);
   double focalLength() const;
   void visualCosts(WeightRound* round);
@@ -166,12 +173,17 @@ class Estimator {
   VisualBlocks visualBlocks(bool with_td);
   void updateLatestState();
   void gaugeFix(const Eigen::Vector3d& p0, const Eigen::Quaterniond& q0);
+  void updateImuNoiseScale(ceres::Problem& problem, const std::vector<ceres::ResidualBlockId>& imu_blocks,
+                           const std::vector<double*>& inverse_depths, bool first_solve);
   void loadCalibrationFromConfig();
   void clearLatestState();
 
   Config config_;
   EstimatorOptions options_;
   ImuNoise noise_;
+  // Kept through resets: it describes the sensor, not the state.
+  ImuNoiseScale imu_noise_scale_;
+  double last_imu_noise_step_ = 1.0;  // factor the last solve moved its variance by
   std::unique_ptr<ceres::LossFunction> robust_loss_;
   WeightRoundFn weight_update_;
 

@@ -17,7 +17,10 @@ namespace e2vins {
 class ImuFactor : public ceres::SizedCostFunction<15, 7, 9, 7, 9> {
  public:
   // The preintegration must outlive the factor (the estimator owns it).
-  ImuFactor(std::shared_ptr<const ImuPreintegration> preintegration, const Eigen::Vector3d& gravity);
+  // variance_scale multiplies the preintegration's covariance (the
+  // estimator's correction of the stated noise).
+  ImuFactor(std::shared_ptr<const ImuPreintegration> preintegration, const Eigen::Vector3d& gravity,
+            double variance_scale = 1.0);
 
   bool Evaluate(double const* const* parameters, double* residuals,
                 double** jacobians) const override;

@@ -7,19 +7,26 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "e2vins/common/config.h"
 #include "e2vins/common/types.h"
 
 namespace e2vins {
 
-// Continuous-time densities (Kalibr convention). The covariance propagation
-// treats them physically: over a step of length dt the averaged accelerometer
-// (gyroscope) noise has variance acc_n^2 / dt (gyr_n^2 / dt) and the biases
-// walk by acc_w^2 * dt (gyr_w^2 * dt). Noise is therefore independent of the
-// IMU rate, unlike a constant per-sample variance.
+// IMU noise in one of two conventions (DESIGN.md §4).
+// Continuous densities (Kalibr): over a step dt the averaged accelerometer
+// (gyroscope) noise has variance acc_n^2 / dt and the biases walk by
+// acc_w^2 * dt, independent of the IMU rate.
+// Per sample (VINS-Fusion's discrete propagation): each of the step's two
+// samples carries noise of variance acc_n^2, so their average has acc_n^2 / 2,
+// and a step moves the bias by a variance of (acc_w * dt)^2.
 struct ImuNoise {
-  double acc_n = 0.1, gyr_n = 0.01;   // white noise densities
-  double acc_w = 0.001, gyr_w = 1e-4; // bias random walk densities
+  double acc_n = 0.1, gyr_n = 0.01;   // white noise
+  double acc_w = 0.001, gyr_w = 1e-4; // bias random walk
+  bool per_sample = false;
 };
+
+// The noise a config states, in the convention it states it in.
+ImuNoise imuNoiseOf(const Config& config);
 
 // Error-state order used for the 15x15 covariance and Jacobian:
 //   [0:3) dp, [3:6) dq (rotation vector), [6:9) dv, [9:12) dba, [12:15) dbg

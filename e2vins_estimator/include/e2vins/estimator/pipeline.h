@@ -78,6 +78,7 @@ struct FrameReport {
   bool at_rest = false;                      // the estimator saw a standstill since its previous frame
   bool init_attempted = false;               // the estimator tried to initialize on this frame
   bool init_refused_by_first_solve = false;  // ... and its first solve refused it
+  double imu_noise_sigma_scale = 1.0;        // the estimator's correction of the stated IMU noise
   std::vector<FeatureWeightRecord> weights;
   cv::Mat dynamicity;        // CV_32F, empty without events
   cv::Mat event_count;       // CV_32F, empty without events
@@ -94,6 +95,7 @@ struct PipelineStats {
   uint64_t init_attempts = 0, init_refused_by_first_solve = 0;
   uint64_t tracks_dropped_as_moving = 0;  // by the tracker's motion check before initialization
   uint64_t frames_at_rest = 0;            // standstill frames (zero-velocity updates)
+  double imu_noise_sigma_scale = 1.0;     // latest correction of the stated IMU noise sigma
   DropCounters dropped;  // by kind; repaired/kept-but-noted kinds end in _kept
   bool events_absent = false;  // an event topic was configured but never delivered
   std::vector<double> solve_ms;
@@ -166,6 +168,7 @@ class Pipeline {
                             bool write_dynamicity);
   // Counts finished frames into stats_ and the log; their reports go to ready_.
   void collectBackEnd();
+  void noteImuNoiseScale(double sigma_scale);
   // The estimator state the front ends of the next image may use: that of
   // the frame before the newest one handed over (waits for it).
   MotionSnapshot snapshotForFrontEnd();
@@ -211,6 +214,7 @@ class Pipeline {
   bool guard_logged_this_frame_ = false;
   // Refused initialization attempts go to the log at most once a second.
   double last_init_log_t_ = -1e300;
+  double logged_imu_noise_sigma_scale_ = 1.0;
   int init_attempts_unlogged_ = 0;
   std::vector<std::string> back_end_log_;
   std::mutex back_end_mutex_;
