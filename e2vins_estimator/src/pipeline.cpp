@@ -411,6 +411,7 @@ FrameReport Pipeline::processFeatures(FeatureFrame frame, const cv::Mat* dynamic
 
 void Pipeline::submitToBackEnd(FeatureFrame frame, FrameReport report, double front_end_ms,
                                bool write_dynamicity) {
+  track_lifetimes_.addFrame(frame);
   std::vector<ImuSample> imu;
   imu.swap(imu_for_back_end_);
   const uint64_t number = ++frames_submitted_;

@@ -20,6 +20,7 @@
 #include "e2vins/event_frontend/gyro_history.h"
 #include "e2vins/estimator/motion_snapshot.h"
 #include "e2vins/estimator/pipeline_outputs.h"
+#include "e2vins/estimator/track_lifetimes.h"
 #include "e2vins/estimator/serial_worker.h"
 
 namespace e2vins {
@@ -132,6 +133,7 @@ class Pipeline {
   // With overlap_back_end, the estimator's part (frames, resets, solve
   // times) covers the frames whose reports were returned.
   const PipelineStats& stats() const { return stats_; }
+  TrackLifeSummary trackLives() const { return track_lifetimes_.summary(); }
   // Triangulated landmarks of the window, world frame (for the point cloud).
   std::vector<Eigen::Vector3d> landmarks() const;
   void countDrop(const std::string& kind) { ++stats_.dropped[kind]; }
@@ -215,6 +217,7 @@ class Pipeline {
   // Refused initialization attempts go to the log at most once a second.
   double last_init_log_t_ = -1e300;
   double logged_imu_noise_sigma_scale_ = 1.0;
+  TrackLifetimes track_lifetimes_;  // of the frames handed to the back end
   int init_attempts_unlogged_ = 0;
   std::vector<std::string> back_end_log_;
   std::mutex back_end_mutex_;
