@@ -486,6 +486,16 @@ EstimatorResult Estimator::processFrame(const FeatureFrame& frame) {
 
 // --------------------------------------------------------- initialization
 
+// The parallax threshold keeps InitOptions' VINS meaning (pixels at a
+// virtual focal of 460, the same angle on every sensor); the SfM outlier
+// gate is in the real camera's pixels, where its noise is.
+InitOptions Estimator::initOptions() const {
+  InitOptions options;
+  options.max_reprojection_error = 3.0 / focalLength();
+  options.g_norm = config_.g_norm;
+  return options;
+}
+
 bool Estimator::tryInitialize(InitAttempt* attempt) {
   std::string* message = &attempt->message;
   std::vector<InitFrame> frames(frame_count_ + 1);
@@ -507,12 +517,7 @@ bool Estimator::tryInitialize(InitAttempt* attempt) {
       frames[f.start_frame + k].features[f.id] = f.obs[k].pt.head<2>();
   }
   const WindowPoses ex = windowPosesForFeatures();
-  // The parallax threshold keeps InitOptions' VINS meaning (pixels at a
-  // virtual focal of 460, the same angle on every sensor); the SfM outlier
-  // gate is in the real camera's pixels, where its noise is.
-  InitOptions options;
-  options.max_reprojection_error = 3.0 / focalLength();
-  options.g_norm = config_.g_norm;
+  const InitOptions options = initOptions();
   InitResult result;
   const bool ok = initializeMonocularVio(frames, ex.R_bc, ex.t_bc, options, &result, message);
   attempt->diagnostics = result.diagnostics;

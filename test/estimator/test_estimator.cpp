@@ -438,3 +438,25 @@ TEST(Estimator, MisstatedImuNoiseIsCorrectedFromTheData) {
     EXPECT_LT(std::abs(std::log(correction * stated)), std::log(2.5)) << "stated x" << stated;
   }
 }
+
+// The structure check's parallax means pixels at VINS-Fusion's virtual focal
+// of 460 on every sensor; the SfM outlier gate stays in real pixels.
+TEST(Estimator, InitParallaxThresholdIsTheSameAngleAtEveryFocalLength) {
+  auto withFocal = [](double focal) {
+    SyntheticSequence seq;
+    Config config = seq.config();
+    e2vins::PinholeCamera::Params cam;
+    cam.width = config.image_width;
+    cam.height = config.image_height;
+    cam.fx = cam.fy = focal;
+    cam.cx = 0.5 * cam.width;
+    cam.cy = 0.5 * cam.height;
+    config.cameras[0].model = std::make_shared<e2vins::PinholeCamera>(cam);
+    return Estimator(config, deterministic()).initOptions();
+  };
+  const InitOptions small = withFocal(250.0), large = withFocal(460.0);
+  EXPECT_DOUBLE_EQ(small.min_parallax, large.min_parallax);
+  EXPECT_NEAR(small.min_parallax * 460.0, 20.0, 1e-12);
+  EXPECT_NEAR(small.max_reprojection_error * 250.0, 3.0, 1e-12);
+  EXPECT_NEAR(large.max_reprojection_error * 460.0, 3.0, 1e-12);
+}

@@ -113,6 +113,8 @@ class Estimator {
   void addImu(const ImuSample& sample);
   // A feature frame; the IMU up to frame.t + td should already be added.
   EstimatorResult processFrame(const FeatureFrame& frame);
+  // What each initialization attempt is held to, for this camera.
+  InitOptions initOptions() const;
 
   void setWeightUpdate(WeightRoundFn fn) { weight_update_ = std::move(fn); }
   void setWeightUpdate(WeightUpdateFn fn);
