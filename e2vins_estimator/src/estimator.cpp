@@ -71,6 +71,9 @@ constexpr double kStandstillVelocitySigma = 0.02;
 // correction moves the variance by less than this factor, at most this often.
 constexpr double kImuNoiseSettledStep = 1.5;
 constexpr int kImuNoiseSettleSolves = 6;
+// Later, every this many frames: the noise changes slowly, the fit costs
+// about a solve's evaluation.
+constexpr int kImuNoiseUpdateEvery = 3;
 // Longest window (s) an initialization attempt uses.
 constexpr double kMaxInitWindowSpan = 4.0;
 // Iterations of the first solve after initialization, which pulls the
@@ -710,7 +713,8 @@ void Estimator::solveOnce(double* solve_ms, int* num_features, WeightRound* roun
   round->final_cost = summary.final_cost;
   if (config_.estimate_td) td_ = td_block_[0];
   last_imu_noise_step_ = 1.0;
-  if (round->round == 0 && initialized_) updateImuNoiseScale(problem, imu_blocks, inverse_depths, refine_init);
+  if (round->round == 0 && initialized_ && (refine_init || solves_since_init_ % kImuNoiseUpdateEvery == 0))
+    updateImuNoiseScale(problem, imu_blocks, inverse_depths, refine_init);
   gaugeFix(p0, q0);
 }
 

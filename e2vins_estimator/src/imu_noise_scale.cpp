@@ -92,8 +92,9 @@ ResidualGroupFit residualGroupFit(ceres::Problem& problem, const std::vector<cer
       }
     }
   }
-  for (int e = 0; e < E; ++e)
-    if (N_ee(e) > 0) N_kk.noalias() -= N_ke.col(e) * (N_ke.col(e).transpose() / N_ee(e));
+  // Schur complement in one product (a rank-1 update per point is ~10x slower).
+  const Eigen::VectorXd inv_ee = (N_ee.array() > 0).select(N_ee.cwiseInverse(), 0.0);
+  N_kk.noalias() -= N_ke * inv_ee.asDiagonal() * N_ke.transpose();
 
   // The gauge (position, yaw) has no information: a tiny ridge keeps the
   // factorization defined, and the group has no component along it.
@@ -101,7 +102,7 @@ ResidualGroupFit residualGroupFit(ceres::Problem& problem, const std::vector<cer
   N_kk.diagonal().array() += ridge;
   const Eigen::LLT<Eigen::MatrixXd> llt(N_kk);
   if (llt.info() != Eigen::Success) return fit;
-  const double absorbed = (llt.solve(G)).trace();
+  const double absorbed = llt.solve(G).trace();
 
   fit.dims = group_rows;
   for (int row = 0; row < group_rows; ++row) fit.chi2 += residuals[row] * residuals[row];
