@@ -18,7 +18,7 @@ APT_PACKAGES := build-essential cmake git catkin ros-core-dev libroscpp-dev libr
   libceres-dev libopencv-dev libeigen3-dev libsuitesparse-dev libgtest-dev
 PIP_PACKAGES := evo
 
-.PHONY: all deps build test test-asan bench demo clean
+.PHONY: all deps build test test-unit test-asan bench demo clean
 
 all: build
 
@@ -54,6 +54,10 @@ test: build
 	if [ -z "$$total" ]; then echo "tests: ctest did not run"; exit 1; fi; \
 	echo "tests: $$((total - failed)) passed, $$failed failed"; \
 	[ "$$failed" = 0 ] && [ "$$total" -gt 0 ]
+
+# The fast tests only (ctest label unit: no ROS master, no whole-pipeline run).
+test-unit: build
+	@cd $(BUILD_DIR) && ctest -j$(JOBS) -L unit --output-on-failure --timeout 300
 
 # ASan + UBSan build in build-asan: unit tests and a short offline run, clean or fail.
 test-asan: deps

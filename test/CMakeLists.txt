@@ -1,10 +1,17 @@
 find_package(GTest REQUIRED)
 set(E2VINS_FIXTURES_DIR ${CMAKE_CURRENT_SOURCE_DIR}/fixtures)
 
-# e2vins_add_gtest(<name> SOURCES a.cpp ... LIBS lib ...)
-# One gtest executable registered with ctest; fixtures dir passed as env.
+# Test labels (ctest -L): unit (fast, no ROS master, `make test-unit`),
+# integration (whole pipeline or tools end to end), ros (needs a master or
+# the devel space), slow (over ~20 s).
+# e2vins_add_gtest(<name> SOURCES a.cpp ... LIBS lib ... [LABELS l ...])
+# One gtest executable registered with ctest (label unit unless LABELS
+# says otherwise); fixtures dir passed as env.
 function(e2vins_add_gtest name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  if(NOT ARG_LABELS)
+    set(ARG_LABELS unit)
+  endif()
   # A test whose sources are missing is registered as a failing test, so the
   # tree still configures and the gap shows up in the counts.
   set(missing "")
@@ -26,6 +33,7 @@ function(e2vins_add_gtest name)
   target_compile_definitions(${name} PRIVATE
     E2VINS_SOURCE_DIR="${PROJECT_SOURCE_DIR}" E2VINS_FIXTURES_DIR="${E2VINS_FIXTURES_DIR}")
   add_test(NAME ${name} COMMAND ${name})
+  set_tests_properties(${name} PROPERTIES LABELS "${ARG_LABELS}")
 endfunction()
 
 set(E2VINS_PRIVATE_MASTER ${CMAKE_CURRENT_SOURCE_DIR}/ros/private_master.py)
@@ -34,6 +42,7 @@ function(e2vins_add_rostest name test_file)
   add_test(NAME ${name}
            COMMAND /usr/bin/python3 ${E2VINS_PRIVATE_MASTER} --
                    /bin/bash -c "source ${CATKIN_DEVEL_PREFIX}/setup.bash && rostest --reuse-master ${test_file}")
+  set_tests_properties(${name} PROPERTIES LABELS "ros;integration;slow")
 endfunction()
 
 # Every test/<module>/ with a CMakeLists.txt registers its own tests.

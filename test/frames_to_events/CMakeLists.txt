@@ -1,7 +1,8 @@
 e2vins_add_gtest(test_frames_to_events SOURCES test_frames_to_events.cpp LIBS e2vins_event_frontend)
 # Converted frames vs the simulator's own events on a short sequence.
 if(TARGET e2vins_sim_core)
-  e2vins_add_gtest(test_frames_to_events_sim SOURCES test_frames_to_events_sim.cpp LIBS e2vins_sim_core e2vins_event_frontend)
+  e2vins_add_gtest(test_frames_to_events_sim SOURCES test_frames_to_events_sim.cpp LIBS e2vins_sim_core e2vins_event_frontend
+                   LABELS integration slow)
 endif()
 # The offline bag tool, run as a user would (no roscore needed).
 if(TARGET e2vins_add_events_to_bag)
@@ -19,6 +20,7 @@ if(TARGET frames_to_events_node)
   add_test(NAME test_frames_to_events_node
            COMMAND /usr/bin/python3 ${E2VINS_PRIVATE_MASTER} --
                    /bin/bash -c "source ${CATKIN_DEVEL_PREFIX}/setup.bash && /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_frames_to_events_node.py $<TARGET_FILE:frames_to_events_node> ${PROJECT_SOURCE_DIR}/config/viode/viode_mono_imu.yaml")
+  set_tests_properties(test_frames_to_events_node PROPERTIES LABELS "ros;integration")
 endif()
 # One-core throughput at 752x480, 20 Hz.
 if(TARGET e2vins_sim_core)

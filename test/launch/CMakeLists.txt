@@ -19,10 +19,10 @@ add_test(NAME groundtruth_node
                  /bin/bash -c "source ${E2VINS_DEVEL_SETUP} && /usr/bin/python3 ${E2VINS_LAUNCH_TEST_DIR}/groundtruth_node_check.py")
 
 set_tests_properties(launch_files groundtruth_tools groundtruth_node PROPERTIES
-  ENVIRONMENT "${E2VINS_LAUNCH_TEST_ENV}" TIMEOUT 120)
+  ENVIRONMENT "${E2VINS_LAUNCH_TEST_ENV}" TIMEOUT 120 LABELS ros)
 
 # Bag playback started by a launch file ends the launch; GT node on sim time.
 add_test(NAME launch_playback
          COMMAND /usr/bin/python3 ${E2VINS_PRIVATE_MASTER} --
                  /bin/bash -c "source ${E2VINS_DEVEL_SETUP} && /usr/bin/python3 ${E2VINS_LAUNCH_TEST_DIR}/playback_check.py")
-set_tests_properties(launch_playback PROPERTIES ENVIRONMENT "${E2VINS_LAUNCH_TEST_ENV}" TIMEOUT 180)
+set_tests_properties(launch_playback PROPERTIES ENVIRONMENT "${E2VINS_LAUNCH_TEST_ENV}" TIMEOUT 180 LABELS "ros;integration")

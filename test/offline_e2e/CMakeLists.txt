@@ -1,3 +1,4 @@
 # End to end on simulator data: simulate, run e2vins_offline, score with evo.
 add_test(NAME offline_e2e_ate
          COMMAND /bin/bash ${CMAKE_CURRENT_SOURCE_DIR}/run_offline_e2e.sh ${PROJECT_SOURCE_DIR} ${CATKIN_DEVEL_PREFIX})
+set_tests_properties(offline_e2e_ate PROPERTIES LABELS "integration;slow")

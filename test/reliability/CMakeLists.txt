@@ -12,7 +12,7 @@ if(TARGET e2vins_offline AND TARGET e2vins_sim)
   add_test(NAME reliability_offline_faults
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_offline_faults.py -v)
   set_tests_properties(reliability_offline_faults PROPERTIES ENVIRONMENT "${E2VINS_RELIABILITY_ENV}"
-                       TIMEOUT 600 LABELS "integration;reliability")
+                       TIMEOUT 600 LABELS "integration;reliability;slow")
 endif()
 
 if(TARGET e2vins_offline AND TARGET e2vins_sim AND TARGET feature_tracker_node AND TARGET event_frontend_node
@@ -22,7 +22,7 @@ if(TARGET e2vins_offline AND TARGET e2vins_sim AND TARGET feature_tracker_node A
                    /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_bad_configs.py -v)
   set_tests_properties(reliability_bad_configs PROPERTIES
     ENVIRONMENT "${E2VINS_RELIABILITY_ENV};E2VINS_NODE_DIR=${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION}"
-    TIMEOUT 300 LABELS "integration;reliability")
+    TIMEOUT 300 LABELS "integration;reliability;ros")
 endif()
 
 # Pipeline counters fed directly, no bag, no ROS.
@@ -35,7 +35,7 @@ if(TARGET feature_tracker_node AND TARGET event_frontend_node AND TARGET e2vins_
                    /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_nodes_looped_bag.py -v)
   set_tests_properties(reliability_nodes_looped_bag PROPERTIES
     ENVIRONMENT "${E2VINS_RELIABILITY_ENV};E2VINS_NODE_DIR=${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION}"
-    TIMEOUT 300 LABELS "integration;reliability")
+    TIMEOUT 300 LABELS "integration;reliability;ros")
 endif()
 
 # The IMU-vs-vision consistency check of failure detection, on known geometry.

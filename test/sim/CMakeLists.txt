@@ -16,5 +16,6 @@ if(TARGET e2vins_feature_tracker)
 endif()
 # The estimator with ground-truth tracks (tools/track_oracle).
 if(TARGET e2vins_track_oracle_core)
-  e2vins_add_gtest(test_track_oracle SOURCES test_track_oracle.cpp LIBS e2vins_track_oracle_core)
+  e2vins_add_gtest(test_track_oracle SOURCES test_track_oracle.cpp LIBS e2vins_track_oracle_core
+                   LABELS integration slow)
 endif()

@@ -11,4 +11,4 @@ add_test(NAME tools_evaluate
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 # matplotlib needs a writable config/cache dir even when HOME is not writable
 set_tests_properties(tools_evaluate PROPERTIES
-  ENVIRONMENT "MPLBACKEND=Agg;MPLCONFIGDIR=${CMAKE_CURRENT_BINARY_DIR}/mplconfig")
+  ENVIRONMENT "MPLBACKEND=Agg;MPLCONFIGDIR=${CMAKE_CURRENT_BINARY_DIR}/mplconfig" LABELS "integration;slow")
