@@ -3,13 +3,15 @@
   The dataset launch files (ecmd, viode, sim) include this one.
 
     roslaunch e2vins e2vins.launch config:=/path/to/config.yaml [bag:=B.bag] [rviz:=true]
+    roslaunch e2vins e2vins.launch config_file:=/path/to/config.yaml     (VINS-Fusion's spelling)
 
   With bag:= the bag is played here (rosbag play with its clock option),
   use_sim_time is set, and the launch ends when the bag does. Without it,
   play your bag yourself the same way, or run on live sensors.
 -->
 <launch>
-  <arg name="config" doc="VINS-Fusion/E2-VINS YAML config (required)"/>
+  <arg name="config_file" default="" doc="the same as config:= (the name VINS-Fusion's launch files use)"/>
+  <arg name="config" default="$(arg config_file)" doc="VINS-Fusion/E2-VINS YAML config (required: config:= or config_file:=)"/>
   <arg name="mode" default="" doc="override the config's dynamicity_mode: off | residual | events"/>
   <arg name="with_events" default="true" doc="run the event front end (dynamicity maps); false: plain frames"/>
   <arg name="bag" default="" doc="bag to play (empty: play it yourself)"/>
@@ -24,6 +26,17 @@
   <arg name="gt_align" default="true" doc="overlay the ground truth on the estimator's first pose"/>
   <arg name="gt_out" default="" doc="write the ground truth received on gt_topic to this TUM file at shutdown"/>
   <arg name="output" default="screen" doc="screen | log"/>
+  <arg name="vins_topics" default="false" doc="also publish under VINS-Fusion's names (/vins_estimator/odometry, path, point_cloud, image_track)"/>
+  <arg name="world_frame" default="world" doc="frame of odometry, path, point cloud; parent of the tf"/>
+  <arg name="body_frame" default="body" doc="child frame of odometry and tf (the IMU)"/>
+
+  <!-- roslaunch stops with "arg '<the name below>' is not defined" -->
+  <group if="$(eval arg('config') == '')">
+    <param name="e2vins_launch_error" value="$(arg config_or_config_file_is_required)"/>
+  </group>
+  <group if="$(eval arg('config_file') != '' and arg('config') != arg('config_file'))">
+    <param name="e2vins_launch_error" value="$(arg config_and_config_file_differ_give_one)"/>
+  </group>
 
   <param name="use_sim_time" value="$(arg use_sim_time)"/>
 
@@ -42,6 +55,9 @@
   <node pkg="e2vins" type="e2vins_estimator_node" name="e2vins_estimator" output="$(arg output)" required="true">
     <param name="config_file" value="$(arg config)"/>
     <param if="$(eval arg('mode') != '')" name="mode" type="str" value="$(arg mode)"/>
+    <param name="vins_topics" value="$(arg vins_topics)"/>
+    <param name="world_frame" type="str" value="$(arg world_frame)"/>
+    <param name="body_frame" type="str" value="$(arg body_frame)"/>
     <remap from="feature" to="/feature_tracker/feature"/>
     <remap from="~feature" to="/feature_tracker/feature"/>
     <remap from="dynamicity" to="/event_frontend/dynamicity"/>

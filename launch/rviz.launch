@@ -10,6 +10,7 @@
 -->
 <launch>
   <arg name="config" default="" doc="unused here; accepted for a uniform command line"/>
+  <arg name="config_file" default="" doc="unused here, as config"/>
   <arg name="bag" default="" doc="optional bag to play with clock"/>
   <arg name="rviz" default="true" doc="false: start nothing (uniform command line)"/>
   <arg name="rviz_config" default="$(dirname)/e2vins.rviz"/>

@@ -11,7 +11,8 @@
 -->
 <launch>
   <arg name="sequence" default="" doc="simulator output folder"/>
-  <arg name="config" default="$(eval arg('sequence') + '/config/e2vins.yaml' if arg('sequence') else '')"/>
+  <arg name="config_file" default="" doc="the same as config:= (VINS-Fusion's spelling)"/>
+  <arg name="config" default="$(eval arg('config_file') or (arg('sequence') + '/config/e2vins.yaml' if arg('sequence') else ''))"/>
   <arg name="bag" default="$(eval arg('sequence') + '/sequence.bag' if arg('sequence') else '')"/>
   <arg name="gt_file" default="$(eval arg('sequence') + '/groundtruth.txt' if arg('sequence') else '')"/>
   <arg name="rviz" default="true"/>
@@ -20,6 +21,7 @@
   <arg name="mode" default="" doc="override dynamicity_mode: off | residual | events"/>
   <arg name="play_args" default=""/>
   <arg name="output" default="screen"/>
+  <arg name="vins_topics" default="false" doc="also publish under VINS-Fusion's topic names"/>
 
   <!-- neither given: stop with "arg 'config_or_sequence_is_required' is not defined" -->
   <group if="$(eval arg('config') == '')">
@@ -28,6 +30,8 @@
 
   <include file="$(dirname)/e2vins.launch">
     <arg name="config" value="$(arg config)"/>
+    <arg name="config_file" value="$(arg config_file)"/>
+    <arg name="vins_topics" value="$(arg vins_topics)"/>
     <arg name="bag" value="$(arg bag)"/>
     <arg name="rviz" value="$(arg rviz)"/>
     <arg name="use_sim_time" value="$(arg use_sim_time)"/>

@@ -9,7 +9,8 @@
   (e.g. a simulator bag of the viode layout).
 -->
 <launch>
-  <arg name="config" default="$(find e2vins)/config/viode/viode_mono_imu.yaml"/>
+  <arg name="config_file" default="" doc="the same as config:= (VINS-Fusion's spelling)"/>
+  <arg name="config" default="$(eval arg('config_file') or find('e2vins') + '/config/viode/viode_mono_imu.yaml')"/>
   <arg name="bag" default=""/>
   <arg name="rviz" default="true"/>
   <arg name="use_sim_time" default="true" doc="bag clock, also when you play the bag yourself (with its clock option)"/>
@@ -21,6 +22,7 @@
   <arg name="play_args" default=""/>
   <arg name="play_topics" default=""/>
   <arg name="output" default="screen"/>
+  <arg name="vins_topics" default="false" doc="also publish under VINS-Fusion's topic names"/>
 
   <node if="$(arg events_from_frames)" pkg="e2vins" type="frames_to_events_node" name="frames_to_events"
         output="$(arg output)" required="true">
@@ -29,6 +31,8 @@
 
   <include file="$(dirname)/e2vins.launch">
     <arg name="config" value="$(arg config)"/>
+    <arg name="config_file" value="$(arg config_file)"/>
+    <arg name="vins_topics" value="$(arg vins_topics)"/>
     <arg name="bag" value="$(arg bag)"/>
     <arg name="rviz" value="$(arg rviz)"/>
     <arg name="use_sim_time" value="$(arg use_sim_time)"/>

@@ -1,10 +1,17 @@
 // ROS adapter around the back half of e2vins::Pipeline: IMU, tracked features
 // (~feature) and dynamicity maps (~dynamicity) in; odometry, path, tf, point
-// cloud and the feature-weights image out; files into output_path.
+// cloud and the feature-weights image out; files into output_path (or, when
+// that cannot be written, a fallback folder named in a warning).
+// Config: `rosrun e2vins e2vins_estimator_node config.yaml` or ~config_file.
+// Private parameters: ~mode (off | residual | events), ~world_frame [world],
+// ~body_frame [body] (tf and message frame ids), ~vins_topics [false]: also
+// publish under VINS-Fusion's names (<ns>/vins_estimator/odometry, path,
+// point_cloud, image_track) for its rviz configs and scripts.
 #include <deque>
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include <cv_bridge/cv_bridge.h>
 #include <geometry_msgs/TransformStamped.h>
@@ -19,6 +26,7 @@
 
 #include "feature_msg.h"
 #include "image_msg_check.h"
+#include "odometry_msg.h"
 #include "e2vins/common/config.h"
 #include "node_config.h"
 #include "e2vins/estimator/estimator.h"
@@ -41,16 +49,31 @@ class EstimatorNode {
   EstimatorNode(ros::NodeHandle& nh, ros::NodeHandle& pnh, const Config& config,
                 std::unique_ptr<RunOutputs> outputs)
       : config_(config), outputs_(std::move(outputs)), pipeline_(config, outputs_.get(), backHalfOptions()) {
+    world_frame_ = pnh.param<std::string>("world_frame", "world");
+    body_frame_ = pnh.param<std::string>("body_frame", "body");
+    if (world_frame_.empty() || body_frame_.empty() || world_frame_ == body_frame_)
+      throw std::runtime_error("~world_frame '" + world_frame_ + "' and ~body_frame '" + body_frame_ +
+                               "' must be two different non-empty names");
     odometry_pub_ = pnh.advertise<nav_msgs::Odometry>("odometry", 100);
     path_pub_ = pnh.advertise<nav_msgs::Path>("path", 10);
     cloud_pub_ = pnh.advertise<sensor_msgs::PointCloud>("point_cloud", 10);
     weights_pub_ = pnh.advertise<sensor_msgs::Image>("feature_weights", 10);
+    // VINS-Fusion's vins_node publishes from its private namespace /vins_estimator.
+    ros::NodeHandle vins(nh, "vins_estimator");
+    if (pnh.param("vins_topics", false) && vins.getNamespace() != pnh.getNamespace()) {
+      vins_odometry_pub_ = vins.advertise<nav_msgs::Odometry>("odometry", 100);
+      vins_path_pub_ = vins.advertise<nav_msgs::Path>("path", 10);
+      vins_cloud_pub_ = vins.advertise<sensor_msgs::PointCloud>("point_cloud", 10);
+      vins_image_pub_ = vins.advertise<sensor_msgs::Image>("image_track", 10);
+      ROS_INFO("e2vins_estimator: also publishing %s/{odometry,path,point_cloud,image_track}",
+               vins.getNamespace().c_str());
+    }
     imu_sub_ = nh.subscribe(config.imu_topic, 2000, &EstimatorNode::onImu, this, ros::TransportHints().tcpNoDelay());
     feature_sub_ = pnh.subscribe("feature", 100, &EstimatorNode::onFeatures, this);
     if (config.hasEvents() && config.dynamicity_mode == DynamicityMode::kEvents)
       map_sub_ = pnh.subscribe("dynamicity", 30, &EstimatorNode::onDynamicity, this);
     image_sub_ = nh.subscribe(config.image0_topic, 10, &EstimatorNode::onImage, this);
-    path_.header.frame_id = "world";
+    path_.header.frame_id = world_frame_;
     ROS_INFO("e2vins_estimator: mode %s, imu %s, writing to %s", toString(config.dynamicity_mode),
              config.imu_topic.c_str(), outputs_->dir().c_str());
   }
@@ -112,7 +135,7 @@ class EstimatorNode {
   // Only the backdrop of the feature-weights image: decoded only while
   // somebody watches that image.
   void onImage(const sensor_msgs::ImageConstPtr& msg) {
-    if (weights_pub_.getNumSubscribers() == 0) return;
+    if (!weightsWatched()) return;
     std::string buffer_error;
     if (!image_msg::bufferIsConsistent(*msg, &buffer_error)) return;
     try {
@@ -121,6 +144,10 @@ class EstimatorNode {
       return;  // the tracker node reports bad images; here it is only a backdrop
     }
     while (images_.size() > 10) images_.pop_front();
+  }
+
+  bool weightsWatched() const {
+    return weights_pub_.getNumSubscribers() > 0 || (vins_image_pub_ && vins_image_pub_.getNumSubscribers() > 0);
   }
 
   const cv::Mat* mapFor(double t) const {
@@ -147,21 +174,13 @@ class EstimatorNode {
   // exact time (report.t went through double seconds).
   void publish(const FrameReport& report, const ros::Time& stamp) {
     if (!report.pose_valid) return;
-    nav_msgs::Odometry odometry;
-    odometry.header.stamp = stamp;
-    odometry.header.frame_id = "world";
-    odometry.child_frame_id = "body";
-    odometry.pose.pose.position.x = report.pose.p.x();
-    odometry.pose.pose.position.y = report.pose.p.y();
-    odometry.pose.pose.position.z = report.pose.p.z();
-    odometry.pose.pose.orientation.x = report.pose.q.x();
-    odometry.pose.pose.orientation.y = report.pose.q.y();
-    odometry.pose.pose.orientation.z = report.pose.q.z();
-    odometry.pose.pose.orientation.w = report.pose.q.w();
-    odometry.twist.twist.linear.x = report.velocity.x();
-    odometry.twist.twist.linear.y = report.velocity.y();
-    odometry.twist.twist.linear.z = report.velocity.z();
+    outputs_->writeVio(static_cast<int64_t>(stamp.toNSec()), report.pose, report.velocity);
+    const nav_msgs::Odometry odometry =
+        odometry_msg::toMsg(report.pose, report.velocity, stamp, world_frame_, body_frame_);
     odometry_pub_.publish(odometry);
+    // VINS-Fusion labels its odometry world -> world: twist in the world frame.
+    if (vins_odometry_pub_)
+      vins_odometry_pub_.publish(odometry_msg::toMsg(report.pose, report.velocity, stamp, world_frame_, world_frame_));
 
     geometry_msgs::PoseStamped pose;
     pose.header = odometry.header;
@@ -169,13 +188,14 @@ class EstimatorNode {
     path_.header.stamp = stamp;
     path_.poses.push_back(pose);
     path_pub_.publish(path_);
+    if (vins_path_pub_) vins_path_pub_.publish(path_);
 
     geometry_msgs::TransformStamped transform;
     transform.header = odometry.header;
-    transform.child_frame_id = "body";
-    transform.transform.translation.x = report.pose.p.x();
-    transform.transform.translation.y = report.pose.p.y();
-    transform.transform.translation.z = report.pose.p.z();
+    transform.child_frame_id = body_frame_;
+    transform.transform.translation.x = odometry.pose.pose.position.x;
+    transform.transform.translation.y = odometry.pose.pose.position.y;
+    transform.transform.translation.z = odometry.pose.pose.position.z;
     transform.transform.rotation = odometry.pose.pose.orientation;
     tf_broadcaster_.sendTransform(transform);
 
@@ -189,14 +209,17 @@ class EstimatorNode {
       cloud.points.push_back(p);
     }
     cloud_pub_.publish(cloud);
+    if (vins_cloud_pub_) vins_cloud_pub_.publish(cloud);
 
-    if (weights_pub_.getNumSubscribers() > 0) {
+    if (weightsWatched()) {
       cv::Mat backdrop;
       for (const auto& image : images_)
         if (std::abs(image.t - report.t) < kMapMatchTolerance) backdrop = image.map;
       if (backdrop.empty()) backdrop = cv::Mat::zeros(config_.image_height, config_.image_width, CV_8UC1);
       cv_bridge::CvImage out(odometry.header, "bgr8", drawFeatureWeights(backdrop, report.weights));
-      weights_pub_.publish(out.toImageMsg());
+      const sensor_msgs::ImagePtr image = out.toImageMsg();
+      weights_pub_.publish(image);
+      if (vins_image_pub_) vins_image_pub_.publish(image);
     }
     ROS_INFO_THROTTLE(1.0, "e2vins_estimator: t %.3f features %zu, sum w %.1f, rounds %d, solve %.1f ms", report.t,
               report.features, report.weight_sum, report.alternating_rounds, report.timing.solve_ms);
@@ -210,7 +233,10 @@ class EstimatorNode {
   Config config_;
   std::unique_ptr<RunOutputs> outputs_;
   Pipeline pipeline_;
+  std::string world_frame_, body_frame_;
   ros::Publisher odometry_pub_, path_pub_, cloud_pub_, weights_pub_;
+  // With ~vins_topics only (empty publishers otherwise).
+  ros::Publisher vins_odometry_pub_, vins_path_pub_, vins_cloud_pub_, vins_image_pub_;
   ros::Subscriber imu_sub_, feature_sub_, map_sub_, image_sub_;
   tf2_ros::TransformBroadcaster tf_broadcaster_;
   struct PendingFrame {
@@ -228,10 +254,11 @@ class EstimatorNode {
 }  // namespace e2vins
 
 int main(int argc, char** argv) {
+  const std::vector<std::string> args(argv, argv + argc);  // before ros::init removes the remappings
   ros::init(argc, argv, "e2vins_estimator");
   ros::NodeHandle nh, pnh("~");
   e2vins::Config config;
-  if (!e2vins::loadNodeConfig(pnh, "e2vins_estimator", &config)) return 1;
+  if (!e2vins::loadNodeConfig(pnh, "e2vins_estimator", args, &config)) return 1;
   if (const std::string reason = e2vins::unsupportedConfigReason(config); !reason.empty()) {
     ROS_FATAL("e2vins_estimator: %s", reason.c_str());
     return 1;
@@ -241,9 +268,13 @@ int main(int argc, char** argv) {
     ROS_FATAL("e2vins_estimator: ~mode: expected off, residual or events, got '%s'", mode.c_str());
     return 1;
   }
+  // A config written on another machine names a folder that is not ours:
+  // write elsewhere and say where, rather than not run.
   std::unique_ptr<e2vins::RunOutputs> outputs;
   try {
-    outputs = std::make_unique<e2vins::RunOutputs>(config.output_path);
+    std::string fallback_note;
+    outputs = e2vins::openRunOutputsWithFallback(config.output_path, e2vins::defaultOutputFallbacks(), &fallback_note);
+    if (!fallback_note.empty()) ROS_WARN("e2vins_estimator: %s", fallback_note.c_str());
   } catch (const std::exception& e) {
     ROS_FATAL("e2vins_estimator: %s", e.what());
     return 1;

@@ -1,10 +1,12 @@
 // e2vins_offline: runs the whole chain on a bag without a roscore, as fast as
-// the CPU allows, and writes trajectory_tum.txt, timing.csv, weights.csv and
-// summary.json into --out.
+// the CPU allows, and writes trajectory_tum.txt, vio.csv (VINS-Fusion's
+// layout), timing.csv, weights.csv and summary.json into --out.
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <regex>
@@ -30,7 +32,8 @@
 namespace {
 
 const char* const kUsage =
-    "usage: e2vins_offline --config C.yaml --bag B.bag --out DIR [options]\n"
+    "usage: e2vins_offline [--config] C.yaml --bag B.bag --out DIR [options]\n"
+    "  the config as --config C.yaml or as the one plain argument (not both)\n"
     "  reads the config's imu_topic, image0_topic, event_topic (if set) and, with\n"
     "  num_of_cam 2 (stereo), image1_topic: cam1 images pair with cam0 ones by stamp\n"
     "  --mode off|residual|events   override dynamicity_mode of the config\n"
@@ -61,8 +64,16 @@ double parseSeconds(const std::string& flag, const std::string& text) {
   return value;
 }
 
+// The same file named twice (also as another spelling of its path) is no conflict.
+bool sameFile(const std::string& a, const std::string& b) {
+  if (a == b) return true;
+  std::error_code error;
+  return std::filesystem::equivalent(a, b, error) && !error;
+}
+
 Options parseOptions(int argc, char** argv) {
   Options o;
+  std::string positional;  // the config, VINS-Fusion style (`vins_node config.yaml`)
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     auto value = [&]() -> std::string {
@@ -85,9 +96,19 @@ Options parseOptions(int argc, char** argv) {
     else if (arg == "--help" || arg == "-h") {
       std::cout << kUsage;
       std::exit(0);
+    } else if (!arg.empty() && arg[0] != '-') {
+      if (!positional.empty())
+        usageError("more than one config file argument: '" + positional + "' and '" + arg + "'");
+      positional = arg;
     } else usageError("unknown argument '" + arg + "'");
   }
-  if (o.config.empty()) usageError("--config is required");
+  if (!positional.empty()) {
+    if (!o.config.empty() && !sameFile(o.config, positional))
+      usageError("config file given twice: '" + positional + "' (argument) and --config '" + o.config +
+                 "'; give one");
+    o.config = positional;
+  }
+  if (o.config.empty()) usageError("a config file is required (C.yaml or --config C.yaml)");
   if (o.bag.empty()) usageError("--bag is required");
   if (o.out.empty()) usageError("--out is required");
   return o;
@@ -151,6 +172,13 @@ void logFrames(const std::vector<e2vins::FrameReport>& reports) {
     if (r.pose_valid)
       std::fprintf(stderr, "[e2vins_offline] t %.3f features %zu, sum w %.1f, rounds %d, solve %.1f ms\n", r.t,
                    r.features, r.weight_sum, r.alternating_rounds, r.timing.solve_ms);
+}
+
+// One vio.csv row per solved frame, as VINS-Fusion writes them (trajectory_tum.txt
+// gets the same poses from the pipeline).
+void writeVio(const std::vector<e2vins::FrameReport>& reports, e2vins::RunOutputs* outputs) {
+  for (const e2vins::FrameReport& r : reports)
+    if (r.pose_valid) outputs->writeVio(std::llround(r.pose.t * 1e9), r.pose, r.velocity);
 }
 
 class Progress {
@@ -296,6 +324,7 @@ int main(int argc, char** argv) {
       cv::Mat gray;
       if (!decodeImage(image, "image", &pipeline, &log_lines, &gray)) continue;
       const std::vector<e2vins::FrameReport> reports = pipeline.addImage(t, gray);
+      writeVio(reports, outputs.get());
       if (options.verbose) logFrames(reports);
     } else if (config.stereo() && topic == config.image1_topic) {
       const auto image = m.instantiate<sensor_msgs::Image>();
@@ -306,6 +335,7 @@ int main(int argc, char** argv) {
       cv::Mat gray;
       if (!decodeImage(image, "image1", &pipeline, &log_lines, &gray)) continue;
       const std::vector<e2vins::FrameReport> reports = pipeline.addRightImage(image->header.stamp.toSec(), gray);
+      writeVio(reports, outputs.get());
       if (options.verbose) logFrames(reports);
     } else if (events_from_bag && topic == config.event_topic) {
       e2vins::EventMessageKind kind;
@@ -330,6 +360,7 @@ int main(int argc, char** argv) {
     progress.update((m.getTime() - begin).toSec(), pipeline.stats());
   }
   const std::vector<e2vins::FrameReport> last_reports = pipeline.finish();
+  writeVio(last_reports, outputs.get());
   if (options.verbose) logFrames(last_reports);
   for (const std::string& line : pipeline.takeLog()) std::cerr << "e2vins_offline: " << line << "\n";
   const double wall = progress.wallSeconds();
@@ -349,6 +380,10 @@ int main(int argc, char** argv) {
   summary.set("tracks_dropped_as_moving", static_cast<int64_t>(stats.tracks_dropped_as_moving));
   summary.set("frames_at_rest", static_cast<int64_t>(stats.frames_at_rest));
   summary.set("imu_noise_sigma_scale", stats.imu_noise_sigma_scale);
+  const e2vins::TrackLifeSummary lives = pipeline.trackLives();
+  summary.set("track_life_median_frames", lives.median_frames);
+  summary.set("track_life_p90_frames", lives.p90_frames);
+  summary.set("track_life_share_at_least_10", lives.share_at_least_10);
   summary.set("images", static_cast<int64_t>(stats.images));
   if (config.stereo()) {
     summary.set("right_images", static_cast<int64_t>(stats.right_images));

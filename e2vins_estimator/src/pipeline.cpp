@@ -230,15 +230,15 @@ std::vector<FrameReport> Pipeline::addRightImage(double t, const cv::Mat& gray) 
 }
 
 std::vector<FrameReport> Pipeline::finish() {
-  drain(true);
+  std::vector<FrameReport> reports = drain(true);  // those finished while draining, then the rest
   if (right_images_) {
     right_images_->clear();  // nothing left to pair with
     countUnpairedRightImages();
   }
   back_end_->waitIdle();
   collectBackEnd();
-  std::vector<FrameReport> reports;
-  reports.swap(ready_);
+  for (FrameReport& report : ready_) reports.push_back(std::move(report));
+  ready_.clear();
   return reports;
 }
 

@@ -5,6 +5,7 @@
 #include <cerrno>
 #include <cinttypes>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -98,14 +99,22 @@ RunOutputs::RunOutputs(const std::string& out_dir, const std::string& dynamicity
   if (!makeDirectories(dir_)) throw std::runtime_error(dir_ + ": cannot create output directory");
   if (!dynamicity_dir_.empty() && !makeDirectories(dynamicity_dir_))
     throw std::runtime_error(dynamicity_dir_ + ": cannot create dynamicity directory");
-  trajectory_ = openOrThrow(dir_ + "/trajectory_tum.txt", nullptr);
-  timing_ = openOrThrow(dir_ + "/timing.csv", "t,tracker_ms,events_ms,solve_ms,total_ms\n");
-  weights_ = openOrThrow(dir_ + "/weights.csv", "t,feature_id,u,v,dynamicity,weight\n");
-  init_attempts_ = openOrThrow(dir_ + "/init_attempts.csv", (initAttemptCsvHeader() + "\n").c_str());
+  try {
+    trajectory_ = openOrThrow(dir_ + "/trajectory_tum.txt", nullptr);
+    timing_ = openOrThrow(dir_ + "/timing.csv", "t,tracker_ms,events_ms,solve_ms,total_ms\n");
+    weights_ = openOrThrow(dir_ + "/weights.csv", "t,feature_id,u,v,dynamicity,weight\n");
+    init_attempts_ = openOrThrow(dir_ + "/init_attempts.csv", (initAttemptCsvHeader() + "\n").c_str());
+    vio_ = openOrThrow(dir_ + "/vio.csv", nullptr);
+  } catch (...) {
+    // No destructor runs for a constructor that throws (a caller may try another folder).
+    for (std::FILE* f : {trajectory_, timing_, weights_, init_attempts_})
+      if (f) std::fclose(f);
+    throw;
+  }
 }
 
 RunOutputs::~RunOutputs() {
-  for (std::FILE* f : {trajectory_, timing_, weights_, init_attempts_})
+  for (std::FILE* f : {trajectory_, timing_, weights_, init_attempts_, vio_})
     if (f) std::fclose(f);
 }
 
@@ -116,6 +125,14 @@ void RunOutputs::writePose(const TimedPose& pose) {
   std::fprintf(trajectory_, "%.9f %.9f %.9f %.9f %.9f %.9f %.9f %.9f\n", pose.t, pose.p.x(), pose.p.y(), pose.p.z(),
                q.x(), q.y(), q.z(), q.w());
   ++poses_;
+}
+
+void RunOutputs::writeVio(int64_t stamp_ns, const TimedPose& pose, const Eigen::Vector3d& velocity_world) {
+  const Eigen::Quaterniond q = pose.q.normalized();
+  std::fprintf(vio_, "%" PRId64 ",%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,%.9f,\n", stamp_ns, pose.p.x(),
+               pose.p.y(), pose.p.z(), q.w(), q.x(), q.y(), q.z(), velocity_world.x(), velocity_world.y(),
+               velocity_world.z());
+  ++vio_rows_;
 }
 
 void RunOutputs::writeTiming(const FrameTiming& timing) {
@@ -145,7 +162,44 @@ void RunOutputs::writeSummary(const JsonObject& summary) {
 }
 
 void RunOutputs::flush() {
-  for (std::FILE* f : {trajectory_, timing_, weights_, init_attempts_}) std::fflush(f);
+  for (std::FILE* f : {trajectory_, timing_, weights_, init_attempts_, vio_}) std::fflush(f);
+}
+
+std::unique_ptr<RunOutputs> openRunOutputsWithFallback(const std::string& wanted,
+                                                       const std::vector<std::string>& fallbacks,
+                                                       std::string* fallback_note) {
+  if (fallback_note) fallback_note->clear();
+  std::string why_not;
+  try {
+    return std::make_unique<RunOutputs>(wanted);
+  } catch (const std::runtime_error& e) {
+    why_not = e.what();
+  }
+  std::string tried = wanted;
+  for (const std::string& dir : fallbacks) {
+    if (dir.empty() || dir == wanted) continue;
+    try {
+      auto outputs = std::make_unique<RunOutputs>(dir);
+      if (fallback_note)
+        *fallback_note = "output_path " + why_not + "; writing to " + dir + " instead";
+      return outputs;
+    } catch (const std::runtime_error&) {
+      tried += ", " + dir;
+    }
+  }
+  throw std::runtime_error("no writable output folder (tried " + tried + "): " + why_not);
+}
+
+std::vector<std::string> defaultOutputFallbacks() {
+  std::vector<std::string> dirs;
+  const char* ros_home = std::getenv("ROS_HOME");
+  const char* home = std::getenv("HOME");
+  if (ros_home && *ros_home)
+    dirs.push_back(std::string(ros_home) + "/e2vins_output");
+  else if (home && *home)
+    dirs.push_back(std::string(home) + "/.ros/e2vins_output");
+  dirs.push_back("/tmp/e2vins_output");
+  return dirs;
 }
 
 }  // namespace e2vins

@@ -210,10 +210,11 @@ class EventFrontendNode {
 }  // namespace e2vins
 
 int main(int argc, char** argv) {
+  const std::vector<std::string> args(argv, argv + argc);  // before ros::init removes the remappings
   ros::init(argc, argv, "event_frontend");
   ros::NodeHandle nh, pnh("~");
   e2vins::Config config;
-  if (!e2vins::loadNodeConfig(pnh, "event_frontend", &config)) return 1;
+  if (!e2vins::loadNodeConfig(pnh, "event_frontend", args, &config)) return 1;
   if (!config.hasEvents()) {
     ROS_WARN("%s: event_topic is empty: the event front end publishes nothing",
              config.source_file.c_str());

@@ -7,6 +7,7 @@
 // place and loses their timing).
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <ros/ros.h>
 #include <sensor_msgs/Image.h>
@@ -95,10 +96,11 @@ class FramesToEventsNode {
 }  // namespace e2vins
 
 int main(int argc, char** argv) {
+  const std::vector<std::string> args(argv, argv + argc);  // before ros::init removes the remappings
   ros::init(argc, argv, "frames_to_events");
   ros::NodeHandle nh("~");
   e2vins::Config config;
-  if (!e2vins::loadNodeConfig(nh, "frames_to_events", &config)) return 1;
+  if (!e2vins::loadNodeConfig(nh, "frames_to_events", args, &config)) return 1;
 
   e2vins::NodeOptions options;
   const std::string type = nh.param<std::string>("message_type", "dvs");

@@ -7,6 +7,7 @@
 #include <deque>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <cv_bridge/cv_bridge.h>
 #include <ros/ros.h>
@@ -269,10 +270,11 @@ class FeatureTrackerNode {
 }  // namespace e2vins
 
 int main(int argc, char** argv) {
+  const std::vector<std::string> args(argv, argv + argc);  // before ros::init removes the remappings
   ros::init(argc, argv, "feature_tracker");
   ros::NodeHandle nh, pnh("~");
   e2vins::Config config;
-  if (!e2vins::loadNodeConfig(pnh, "feature_tracker", &config)) return 1;
+  if (!e2vins::loadNodeConfig(pnh, "feature_tracker", args, &config)) return 1;
   try {
     e2vins::FeatureTrackerNode node(nh, pnh, config);
     ros::spin();

@@ -186,6 +186,24 @@ def run(skip_executables):
          {"/use_sim_time": True}),
         ("sim.launch", ["config:=" + seq_config, "use_sim_time:=false", "rviz:=false"], CORE, {"player"},
          {"/use_sim_time": False}),
+        # config_file:= as VINS-Fusion's launch files spell it; vins_topics:= and frame names to the estimator
+        ("e2vins.launch", ["config_file:=" + ECMD_CONFIG], CORE, {"player"},
+         {"/e2vins_estimator/config_file": ECMD_CONFIG, "/feature_tracker/config_file": ECMD_CONFIG,
+          "/event_frontend/config_file": ECMD_CONFIG, "/e2vins_estimator/vins_topics": False,
+          "/e2vins_estimator/world_frame": "world", "/e2vins_estimator/body_frame": "body"}),
+        ("e2vins.launch", ["config:=" + ECMD_CONFIG, "config_file:=" + ECMD_CONFIG, "vins_topics:=true",
+                           "world_frame:=odom", "body_frame:=imu_link"], CORE, set(),
+         {"/e2vins_estimator/vins_topics": True, "/e2vins_estimator/world_frame": "odom",
+          "/e2vins_estimator/body_frame": "imu_link"}),
+        ("ecmd.launch", ["config_file:=" + VIODE_CONFIG, "vins_topics:=true", "rviz:=false"], CORE, {"rviz"},
+         {"/e2vins_estimator/config_file": VIODE_CONFIG, "/e2vins_estimator/vins_topics": True}),
+        ("viode.launch", ["config_file:=" + ECMD_CONFIG, "rviz:=false"], CORE | {"frames_to_events"}, {"rviz"},
+         {"/frames_to_events/config_file": ECMD_CONFIG, "/e2vins_estimator/config_file": ECMD_CONFIG,
+          "/e2vins_estimator/vins_topics": False}),
+        ("sim.launch", ["config_file:=" + seq_config, "vins_topics:=true", "rviz:=false"], CORE,
+         {"player", "groundtruth"}, {"/e2vins_estimator/config_file": seq_config,
+                                     "/e2vins_estimator/vins_topics": True}),
+        ("rviz.launch", ["config_file:=" + ECMD_CONFIG], {"rviz"}, CORE, {}),
         ("rviz.launch", [], {"rviz"}, CORE, {}),
         ("rviz.launch", ["bag:=" + bag], {"rviz", "player"}, CORE, {"/use_sim_time": True}),
     ]
@@ -213,7 +231,11 @@ def run(skip_executables):
                     "%s: rviz args %r" % (where, rviz_args))
         print("%s %s: %d nodes" % ("ok  " if len(f.items) == failures_before else "FAIL", where, len(names)))
 
-    expect_error(f, "e2vins.launch without config", "e2vins.launch", [], "config")
+    expect_error(f, "e2vins.launch without config", "e2vins.launch", [], "config_or_config_file_is_required")
+    for launch_file in ("e2vins.launch", "ecmd.launch", "viode.launch"):
+        expect_error(f, "%s with config and config_file different" % launch_file, launch_file,
+                     ["config:=" + ECMD_CONFIG, "config_file:=" + VIODE_CONFIG],
+                     "config_and_config_file_differ_give_one")
     expect_error(f, "sim.launch without sequence or config", "sim.launch", [], "config_or_sequence_is_required")
     check_rviz(f)
     tmp.cleanup()

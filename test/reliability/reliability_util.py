@@ -59,6 +59,18 @@ def read_tum(path):
     return rows
 
 
+def read_vio(path):
+    """(t_ns, [px py pz qw qx qy qz vx vy vz]) rows of a vio.csv in VINS-Fusion's
+    layout: no header, integer nanoseconds, every value followed by a comma."""
+    rows = []
+    for number, line in enumerate(read_text(path).splitlines(), 1):
+        fields = line.split(",")
+        if len(fields) != 12 or fields[-1] != "":
+            raise AssertionError("%s:%d: want 11 values each followed by ',', got %r" % (path, number, line))
+        rows.append((int(fields[0]), [float(v) for v in fields[1:11]]))
+    return rows
+
+
 def distance_ratio(estimate, truth, t_from, t_to, max_step=0.3):
     """Distance travelled by the estimate over [t_from, t_to] divided by the
     truth's over the same steps. Only steps between consecutive poses less
@@ -108,10 +120,12 @@ def inject(base_dir, work_dir, faults, at=3.0):
 class Run:
     """One offline run: exit code, stderr lines, summary.json, trajectory."""
 
-    def __init__(self, config, bag, out_dir):
-        proc = subprocess.run([OFFLINE, "--config", config, "--bag", bag, "--out", out_dir, "--quiet",
-                               "--deterministic"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                              universal_newlines=True, timeout=300)
+    def __init__(self, config, bag, out_dir, positional_config=False):
+        # positional_config: `e2vins_offline C.yaml ...` (VINS-Fusion's habit) instead of --config C.yaml
+        config_args = [config] if positional_config else ["--config", config]
+        proc = subprocess.run([OFFLINE] + config_args + ["--bag", bag, "--out", out_dir, "--quiet",
+                                                         "--deterministic"], stdout=subprocess.PIPE,
+                              stderr=subprocess.PIPE, universal_newlines=True, timeout=300)
         self.returncode = proc.returncode
         self.log = proc.stderr.splitlines()
         summary = os.path.join(out_dir, "summary.json")
@@ -120,6 +134,8 @@ class Run:
         trajectory = os.path.join(out_dir, "trajectory_tum.txt")
         self.trajectory_written = os.path.exists(trajectory)
         self.trajectory = read_tum(trajectory) if self.trajectory_written else []  # (t, [tx ty tz qx qy qz qw])
+        self.vio_path = os.path.join(out_dir, "vio.csv")
+        self.vio_written = os.path.exists(self.vio_path)
 
     def all_finite(self):
         return all(math.isfinite(v) for t, pose in self.trajectory for v in [t] + pose)

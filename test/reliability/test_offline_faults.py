@@ -4,6 +4,7 @@ trajectory without NaN, counts each fault by kind in summary.json, resets
 and re-initializes where the data demands it. One simulator bag, faults
 injected by tools/fault_inject, one runner call per group of faults that
 cannot disturb each other."""
+import math
 import os
 import shutil
 import sys
@@ -21,8 +22,9 @@ def tearDownModule():
 
 
 class FaultRun(unittest.TestCase):
-    """Subclasses set BASE, FAULTS, AT and optionally CONFIG overrides."""
-    BASE, FAULTS, AT, CONFIG = None, (), 3.0, {}
+    """Subclasses set BASE, FAULTS, AT and optionally CONFIG overrides and
+    POSITIONAL_CONFIG (the config as the runner's plain argument)."""
+    BASE, FAULTS, AT, CONFIG, POSITIONAL_CONFIG = None, (), 3.0, {}, False
 
     @classmethod
     def setUpClass(cls):
@@ -34,7 +36,7 @@ class FaultRun(unittest.TestCase):
         cls.base_dir = base
         cls.bag, cls.manifest = ru.inject(base, work, cls.FAULTS, cls.AT)
         config = ru.config_with(base, os.path.join(work, "config"), **cls.CONFIG)
-        cls.out = ru.Run(config, cls.bag, os.path.join(work, "out"))
+        cls.out = ru.Run(config, cls.bag, os.path.join(work, "out"), positional_config=cls.POSITIONAL_CONFIG)
         cls.t0 = cls.manifest["t0"]
         shutil.rmtree(os.path.join(work, "faulty.bag"), ignore_errors=True)
         if os.path.exists(cls.bag):
@@ -51,6 +53,19 @@ class FaultRun(unittest.TestCase):
         self.assertTrue(self.out.summary["initialized"], "never initialized")
         self.assertGreater(len(self.out.trajectory), 20)
         self.assertEqual(self.out.summary["poses_written"], len(self.out.trajectory))
+
+    def test_vio_csv_matches_trajectory(self):
+        """vio.csv (VINS-Fusion's columns) holds the poses of trajectory_tum.txt."""
+        self.assertTrue(self.out.vio_written, "vio.csv missing")
+        vio = ru.read_vio(self.out.vio_path)
+        self.assertEqual(len(vio), len(self.out.trajectory))
+        for (t_ns, v), (t, pose) in zip(vio, self.out.trajectory):
+            self.assertAlmostEqual(t_ns * 1e-9, t, delta=1e-6)
+            # vio.csv: px py pz qw qx qy qz; TUM: tx ty tz qx qy qz qw
+            expected = pose[:3] + [pose[6]] + pose[3:6]
+            for got, want in zip(v[:7], expected):
+                self.assertAlmostEqual(got, want, delta=2e-9, msg="t %.9f: %r vs %r" % (t, v[:7], expected))
+            self.assertTrue(all(math.isfinite(x) for x in v[7:]), "t %.9f: velocity %r" % (t, v[7:]))
 
     def assertPosesAfter(self, rel_time, at_least=10):
         after = [t for t in self.out.pose_times() if t - self.t0 > rel_time]
@@ -119,6 +134,7 @@ class ImuHalfRate(FaultRun):
 
 class ImageRgb8(FaultRun):
     BASE, FAULTS = "noev6", ("image_rgb8",)
+    POSITIONAL_CONFIG = True  # `e2vins_offline C.yaml --bag B --out D` runs as --config C.yaml does
 
     def test_converted_and_used(self):
         self.assertEqual(self.out.dropped, {})

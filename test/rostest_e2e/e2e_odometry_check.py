@@ -6,12 +6,18 @@ estimator's odometry while the simulator bag plays at 1x, then checks that
     of the config, 10 Hz), both by header stamps (no frame silently lost)
     and by arrival on the wall clock (the nodes keep up with the bag);
   - every pose is finite, the quaternion unit, the frame ids world/body;
+  - the twist is the velocity in the body (child) frame, as REP 105 has it:
+    it matches the finite-difference velocity of the positions rotated into
+    the body frame;
+  - with vins_odometry_topic set (the estimator's ~vins_topics): VINS-Fusion's
+    odometry topic carries the same poses, labelled world -> world with the
+    world-frame velocity, as VINS-Fusion's own;
   - the ATE RMSE after SE(3) alignment (Umeyama) against groundtruth.txt is
     below ~max_ate_fraction of the ground-truth path length over the
     evaluated span.
 
 Private parameters: groundtruth (TUM file, required), odometry_topic,
-min_rate, max_rate, max_ate_fraction, max_start_delay (s of bag time from the
+vins_odometry_topic (empty: not checked), min_rate, max_rate, max_ate_fraction, max_start_delay (s of bag time from the
 first ground-truth pose to the first odometry), drain (s of wall time to wait
 after the bag clock reached the end), timeout (s of wall time overall).
 The figures are printed so that the test log records them.
@@ -50,21 +56,30 @@ PKG = "e2vins"
 class Recorder:
     """Odometry and bag clock as they arrive (callbacks run on rospy threads)."""
 
-    def __init__(self, odometry_topic):
+    def __init__(self, odometry_topic, vins_odometry_topic=""):
         self.lock = threading.Lock()
-        self.stamps, self.positions, self.quaternions = [], [], []
-        self.arrival_wall, self.lag = [], []
+        self.stamps, self.positions, self.quaternions, self.twists = [], [], [], []
+        self.vins = {}  # stamp -> (frame_id, child_frame_id, position, twist) on VINS-Fusion's topic
+        self.arrival_wall, self.lag, self.nsec = [], [], []
         self.bad = []  # one line per malformed message
         self.clock = 0.0
         self.clock_wall = time.monotonic()
         rospy.Subscriber(odometry_topic, Odometry, self.on_odometry, queue_size=1000)
         rospy.Subscriber("/clock", Clock, self.on_clock, queue_size=10)
+        if vins_odometry_topic:
+            rospy.Subscriber(vins_odometry_topic, Odometry, self.on_vins_odometry, queue_size=1000)
 
     def on_clock(self, msg):
         with self.lock:
             t = msg.clock.to_sec()
             if t > self.clock:
                 self.clock, self.clock_wall = t, time.monotonic()
+
+    def on_vins_odometry(self, msg):
+        p, v = msg.pose.pose.position, msg.twist.twist.linear
+        with self.lock:
+            self.vins[msg.header.stamp.to_nsec()] = (msg.header.frame_id, msg.child_frame_id,
+                                                     [p.x, p.y, p.z], [v.x, v.y, v.z])
 
     def on_odometry(self, msg):
         p, q = msg.pose.pose.position, msg.pose.pose.orientation
@@ -87,8 +102,19 @@ class Recorder:
             self.stamps.append(stamp)
             self.positions.append(values[:3])
             self.quaternions.append(values[3:])
+            self.twists.append([twist.x, twist.y, twist.z])
+            self.nsec.append(msg.header.stamp.to_nsec())
             self.arrival_wall.append(time.monotonic())
             self.lag.append(lag)
+
+
+def rotation_matrices(quaternions):
+    """(n, 3, 3) rotations of (n, 4) quaternions x y z w."""
+    x, y, z, w = (quaternions[:, i] for i in range(4))
+    return np.stack([
+        np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)], axis=-1),
+        np.stack([2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)], axis=-1),
+        np.stack([2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)], axis=-1)], axis=1)
 
 
 def param(name, default):
@@ -103,7 +129,8 @@ class EndToEndOdometryTest(unittest.TestCase):
         if not cls.gt_path:
             raise tm.TrajectoryError("e2e_odometry_check: private parameter ~groundtruth is not set")
         cls.gt_stamps, cls.gt_positions = tm.read_tum(cls.gt_path)
-        cls.recorder = Recorder(param("odometry_topic", "/e2vins_estimator/odometry"))
+        cls.vins_topic = param("vins_odometry_topic", "")
+        cls.recorder = Recorder(param("odometry_topic", "/e2vins_estimator/odometry"), cls.vins_topic)
         bag_end = cls.gt_stamps[-1]
         drain, timeout = float(param("drain", 3.0)), float(param("timeout", 120.0))
         started = time.monotonic()
@@ -129,6 +156,10 @@ class EndToEndOdometryTest(unittest.TestCase):
             r = cls.recorder
             cls.stamps = np.array(r.stamps)
             cls.positions = np.array(r.positions).reshape(-1, 3)
+            cls.quaternions = np.array(r.quaternions).reshape(-1, 4)
+            cls.twists = np.array(r.twists).reshape(-1, 3)
+            cls.nsec = list(r.nsec)
+            cls.vins = dict(r.vins)
             cls.arrival = np.array(r.arrival_wall)
             cls.lag = np.array(r.lag)
             cls.bad = list(r.bad)
@@ -166,6 +197,45 @@ class EndToEndOdometryTest(unittest.TestCase):
         self.require_odometry(1)
         self.assertEqual(self.bad, [], "%d malformed odometry messages, first: %s"
                          % (len(self.bad), self.bad[0] if self.bad else ""))
+
+    def test_twist_is_in_the_body_frame(self):
+        self.require_odometry()
+        t, p = self.stamps, self.positions
+        dt = t[2:] - t[:-2]
+        v_world = (p[2:] - p[:-2]) / dt[:, None]  # central differences at the interior poses
+        R = rotation_matrices(self.quaternions[1:-1])
+        v_body = np.einsum("nji,nj->ni", R, v_world)  # R^T v
+        twist = self.twists[1:-1]
+        keep = dt < 0.5  # not across a gap or a reset
+        self.assertGreaterEqual(keep.sum(), 20)
+        speed = np.median(np.linalg.norm(v_world[keep], axis=1))
+        err_body = np.median(np.linalg.norm(twist[keep] - v_body[keep], axis=1))
+        err_world = np.median(np.linalg.norm(twist[keep] - v_world[keep], axis=1))
+        frame_change = np.median(np.linalg.norm(v_body[keep] - v_world[keep], axis=1))
+        print("e2e: twist vs finite differences: median error %.3f m/s in the body frame, %.3f m/s in the "
+              "world frame (median speed %.2f m/s, body and world velocity differ by %.2f m/s)"
+              % (err_body, err_world, speed, frame_change))
+        self.assertGreater(frame_change, 0.2, "body and world velocity hardly differ: the frame cannot be told")
+        self.assertLess(err_body, 0.1 * speed)
+        # the body frame fits clearly better than the world frame would
+        self.assertLess(err_body, 0.5 * err_world)
+
+    def test_vins_fusion_topic(self):
+        if not self.vins_topic:
+            self.skipTest("no vins_odometry_topic")
+        self.require_odometry()
+        matched = 0
+        R = rotation_matrices(self.quaternions)
+        for k, stamp in enumerate(self.nsec):
+            if stamp not in self.vins:
+                continue
+            frame, child, position, twist = self.vins[stamp]
+            self.assertEqual((frame, child), ("world", "world"), "VINS-Fusion labels its odometry world -> world")
+            self.assertLess(np.abs(np.array(position) - self.positions[k]).max(), 1e-9)
+            self.assertLess(np.abs(np.array(twist) - R[k] @ self.twists[k]).max(), 1e-6, "world-frame velocity")
+            matched += 1
+        print("e2e: %d of %d odometry messages also on %s" % (matched, len(self.nsec), self.vins_topic))
+        self.assertGreaterEqual(matched, len(self.nsec) - 2)
 
     def test_ate_against_ground_truth(self):
         self.require_odometry()

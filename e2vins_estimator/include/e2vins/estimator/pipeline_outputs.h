@@ -1,6 +1,6 @@
 // The files a run writes (DESIGN.md §4): trajectory_tum.txt, timing.csv,
-// weights.csv, optional dynamicity PNGs, and summary.json at the end. Shared
-// by the estimator node and the offline runner.
+// weights.csv, vio.csv (VINS-Fusion's layout), optional dynamicity PNGs, and
+// summary.json at the end. Shared by the estimator node and the offline runner.
 #pragma once
 
 #include <cstdio>
@@ -56,6 +56,10 @@ class RunOutputs {
   RunOutputs& operator=(const RunOutputs&) = delete;
 
   void writePose(const TimedPose& pose);
+  // One row of vio.csv, the layout VINS-Fusion writes for its users: stamp in
+  // integer nanoseconds, position, quaternion w x y z, velocity in the world
+  // frame, each followed by a comma (so a row ends in ","), no header line.
+  void writeVio(int64_t stamp_ns, const TimedPose& pose, const Eigen::Vector3d& velocity_world);
   void writeTiming(const FrameTiming& timing);
   void writeWeights(double t, const std::vector<FeatureWeightRecord>& records);
   // One row of init_attempts.csv (see initAttemptCsvRow).
@@ -68,6 +72,7 @@ class RunOutputs {
 
   const std::string& dir() const { return dir_; }
   size_t posesWritten() const { return poses_; }
+  size_t vioRowsWritten() const { return vio_rows_; }
 
  private:
   std::string dir_, dynamicity_dir_;
@@ -75,8 +80,21 @@ class RunOutputs {
   std::FILE* timing_ = nullptr;
   std::FILE* weights_ = nullptr;
   std::FILE* init_attempts_ = nullptr;
-  size_t poses_ = 0;
+  std::FILE* vio_ = nullptr;
+  size_t poses_ = 0, vio_rows_ = 0;
 };
+
+// RunOutputs in `wanted`, or, when that folder cannot be created or written
+// (a config made on another machine: VINS-Fusion's say /home/<someone>/output/),
+// in the first of `fallbacks` that works; then *fallback_note is one line
+// naming both folders and why (empty when `wanted` worked). Throws
+// std::runtime_error naming every folder tried when none works.
+std::unique_ptr<RunOutputs> openRunOutputsWithFallback(const std::string& wanted,
+                                                       const std::vector<std::string>& fallbacks,
+                                                       std::string* fallback_note);
+// $ROS_HOME/e2vins_output (ROS_HOME defaults to $HOME/.ros), then
+// /tmp/e2vins_output.
+std::vector<std::string> defaultOutputFallbacks();
 
 // Creates a directory and its parents; false when it cannot.
 bool makeDirectories(const std::string& path);
