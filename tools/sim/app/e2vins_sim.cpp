@@ -34,7 +34,10 @@ ros::Time rosTime(int64_t ns) {
 class BagSink : public SequenceSink {
  public:
   BagSink(const SequenceGenerator& g, OutputFiles* files, const std::string& bag_path)
-      : layout_(g.layout()), start_(g.options().start_time), files_(files) {
+      : layout_(g.layout()),
+        start_(g.options().start_time),
+        td_(g.handheld() ? g.handheld()->clock.td : 0.0),
+        files_(files) {
     bag_.open(bag_path, rosbag::bagmode::Write);
     events_.morph(kEventArrayMd5, eventArrayDataType(layout_.event_kind), eventArrayDefinition(layout_.event_kind),
                   "");
@@ -81,13 +84,22 @@ class BagSink : public SequenceSink {
     files_->writeImu(truth, ba, bg);
   }
 
-  void onFrame(double t, const cv::Mat& image, const cv::Mat& mask, const RenderOutput&) override {
-    writeImage(layout_.image_topic, layout_.frame_id, &frame_seq_, t, image);
-    files_->writeMask(t, mask);
+  // Images and masks carry the camera's stamp (the true time in the car profile).
+  void onTimedFrame(const FrameTime& time, const cv::Mat& image, const cv::Mat& mask,
+                    const RenderOutput& rendered) override {
+    onFrame(time.stamp, image, mask, rendered);
+  }
+  void onTimedRightFrame(const FrameTime& time, const cv::Mat& image, const RenderOutput& rendered) override {
+    onRightFrame(time.stamp, image, rendered);
   }
 
-  void onRightFrame(double t, const cv::Mat& image, const RenderOutput&) override {
-    writeImage(layout_.right_image_topic, layout_.right_frame_id, &right_seq_, t, image);
+  void onFrame(double stamp, const cv::Mat& image, const cv::Mat& mask, const RenderOutput&) override {
+    writeImage(layout_.image_topic, layout_.frame_id, &frame_seq_, stamp, image);
+    files_->writeMask(stamp, mask);
+  }
+
+  void onRightFrame(double stamp, const cv::Mat& image, const RenderOutput&) override {
+    writeImage(layout_.right_image_topic, layout_.right_frame_id, &right_seq_, stamp, image);
   }
 
   void writeImage(const std::string& topic, const std::string& frame_id, uint32_t* seq, double t,
@@ -100,7 +112,9 @@ class BagSink : public SequenceSink {
     bag_.write(topic, stamp, cv_bridge::CvImage(header, "bgr8", image).toImageMsg());
   }
 
-  void onEvents(double t_end, const std::vector<Event>& events) override {
+  void onEvents(double t_true_end, const std::vector<Event>& events) override {
+    // Events share the camera's clock (a DAVIS stamps both), without the frames' jitter.
+    const double t_end = td_ != 0.0 ? t_true_end - td_ : t_true_end;
     EventPacket packet;
     packet.seq = event_seq_++;
     const int64_t end_ns = stampNs(start_, t_end);
@@ -110,6 +124,7 @@ class BagSink : public SequenceSink {
     packet.height = layout_.camera.height;
     packet.events.reserve(events.size());
     for (Event e : events) {
+      if (td_ != 0.0) e.t -= td_;
       e.t += static_cast<double>(start_);
       packet.events.push_back(e);
     }
@@ -122,6 +137,7 @@ class BagSink : public SequenceSink {
  private:
   const Layout& layout_;
   int64_t start_;
+  double td_;  // camera clock = true clock - td
   OutputFiles* files_;
   rosbag::Bag bag_;
   topic_tools::ShapeShifter events_;
@@ -151,6 +167,13 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "e2vins_sim: %s/%s seed %llu, %.1f s, %zu moving objects, %d event samples per frame\n",
                  toString(options.layout), toString(options.level), static_cast<unsigned long long>(options.seed),
                  options.duration, generator.scene().agents.size(), generator.substeps());
+    if (const HandheldSettings* h = generator.handheld()) {
+      std::fprintf(stderr,
+                   "e2vins_sim: handheld: %.2f m/s, td %+.1f ms, readout %.1f ms, %.1f %% frames dropped, IMU noise "
+                   "stated x%.3g (%s)\n",
+                   h->walk.speed, 1e3 * h->clock.td, 1e3 * h->readout, 100.0 * h->clock.drop_rate,
+                   h->imu_statement.factor, toString(h->imu_statement.convention));
+    }
     size_t events_so_far = 0;
     const SequenceStats stats = generator.run(&sink, [&](double t) {
       const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();

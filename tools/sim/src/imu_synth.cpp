@@ -22,13 +22,14 @@ Eigen::Vector3d ImuSynthesizer::specificForce(const BodyState& truth, double g_n
   return truth.q.conjugate() * (truth.a + Eigen::Vector3d(0.0, 0.0, g_norm));
 }
 
-ImuSample ImuSynthesizer::measure(const BodyState& truth) {
+ImuSample ImuSynthesizer::measure(const BodyState& truth) { return measure(truth, 1.0 / noise_.rate); }
+
+ImuSample ImuSynthesizer::measure(const BodyState& truth, double dt) {
   ImuSample s;
   s.t = truth.t;
   s.acc = specificForce(truth, noise_.g_norm);
   s.gyr = truth.omega;
   if (noise_free_) return s;
-  const double dt = 1.0 / noise_.rate;
   s.acc += acc_bias_ + noise_.acc_n / std::sqrt(dt) * gaussian3();
   s.gyr += gyr_bias_ + noise_.gyr_n / std::sqrt(dt) * gaussian3();
   acc_bias_ += noise_.acc_w * std::sqrt(dt) * gaussian3();

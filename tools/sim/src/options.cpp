@@ -28,7 +28,9 @@ std::string simUsage() {
   return "usage: e2vins_sim --layout {ecmd,viode} --level {none,low,mid,high} --seed N --duration SECONDS "
          "--out DIR [--motion {street,rotation}] [--scenario {street,movers_from_start,junction_stop}] "
          "[--imu-noise-free] [--no-events] [--threads N] "
-         "[--event-rate HZ] [--stereo]";
+         "[--event-rate HZ] [--stereo] [--profile {car,handheld} [--ideal-timing] [--td S] "
+         "[--imu-noise-factor F] [--imu-noise-convention {continuous,per_sample}] [--imu-noise-exact] "
+         "[--readout S] [--rolling-shutter-unknown] [--exposure S] [--no-auto-exposure]]";
 }
 
 std::string simHelp() {
@@ -42,7 +44,15 @@ std::string simHelp() {
          viode.right_image_topic + " (viode); the config gets num_of_cam 2, cam1.yaml and body_T_cam1. "
          "Events and masks stay cam0's.\n  --scenario  movers_from_start: close crossing traffic (buses, vans, "
          "flat-coloured or textured) in the first seconds; junction_stop: that, then the camera brakes and waits "
-         "5-12 s while traffic crosses 5-8 m ahead (street motion only).";
+         "5-12 s while traffic crosses 5-8 m ahead (street motion only)."
+         "\n  --profile handheld  a walking person's camera: per seed a walk (0.5-1.5 m/s, steps, look-around "
+         "turns, a standstill at the start and pauses), clock faults (camera-IMU offset td, stamp jitter, dropped "
+         "frames, frame-rate drift, irregular IMU), IMU noise stated x0.05-x20 off in either convention, a "
+         "10-30 ms rolling shutter, 2-12 ms of motion blur and auto-exposure gain steps; the truth in meta.json. "
+         "--ideal-timing, --td, --imu-noise-factor, --imu-noise-convention, --imu-noise-exact (true values) and "
+         "--readout (0: global shutter) force a part; "
+         "--rolling-shutter-unknown leaves the readout out of the config; --exposure S (0: no blur) and "
+         "--no-auto-exposure force the exposure.";
 }
 
 namespace {
@@ -89,8 +99,18 @@ bool parseSimOptions(int argc, const char* const* argv, SimOptions* o, bool* hel
       o->stereo = true;
       continue;
     }
+    if (arg == "--ideal-timing" || arg == "--imu-noise-exact" || arg == "--rolling-shutter-unknown" ||
+        arg == "--no-auto-exposure") {
+      seen.insert(arg);
+      if (arg == "--ideal-timing") o->handheld.ideal_timing = true;
+      if (arg == "--rolling-shutter-unknown") o->handheld.rolling_shutter_known = false;
+      if (arg == "--no-auto-exposure") o->handheld.auto_exposure = false;
+      continue;
+    }
     static const std::set<std::string> with_value = {"--layout", "--level",   "--seed",    "--duration",  "--out",
-                                                     "--motion", "--threads", "--event-rate", "--scenario"};
+                                                     "--motion", "--threads", "--event-rate", "--scenario",
+                                                     "--profile", "--td", "--imu-noise-factor",
+                                                     "--imu-noise-convention", "--readout", "--exposure"};
     if (!with_value.count(arg)) return fail("unknown argument '" + arg + "' (" + simUsage() + ")");
     if (i + 1 >= argc) return fail(arg + " needs a value");
     const std::string value = argv[++i];
@@ -134,12 +154,62 @@ bool parseSimOptions(int argc, const char* const* argv, SimOptions* o, bool* hel
         return fail("--event-rate must be a rate in [20, 5000] Hz, got '" + value + "'");
       }
       o->event_sample_rate = hz;
+    } else if (arg == "--profile") {
+      if (!parseProfile(value, &o->profile)) return fail("--profile must be car or handheld, got '" + value + "'");
+    } else if (arg == "--td") {
+      double td = 0;
+      if (!parseNumber(value, &td) || std::abs(td) > 0.5) {
+        return fail("--td must be a time offset in [-0.5, 0.5] s, got '" + value + "'");
+      }
+      o->handheld.td = td;
+    } else if (arg == "--imu-noise-factor") {
+      double f = 0;
+      if (!parseNumber(value, &f) || f < 1e-3 || f > 1e3) {
+        return fail("--imu-noise-factor must be in [0.001, 1000], got '" + value + "'");
+      }
+      o->handheld.imu_noise_factor = f;
+    } else if (arg == "--imu-noise-convention") {
+      ImuNoiseConvention c;
+      if (!parseImuNoiseConvention(value, &c)) {
+        return fail("--imu-noise-convention must be continuous or per_sample, got '" + value + "'");
+      }
+      o->handheld.imu_noise_convention = c;
+    } else if (arg == "--readout") {
+      double r = 0;
+      if (!parseNumber(value, &r) || r < 0.0 || r > 0.1) {
+        return fail("--readout must be a readout time in [0, 0.1] s, got '" + value + "'");
+      }
+      o->handheld.readout = r;
+    } else if (arg == "--exposure") {
+      double e = 0;
+      if (!parseNumber(value, &e) || e < 0.0 || e > 0.05) {
+        return fail("--exposure must be an exposure time in [0, 0.05] s, got '" + value + "'");
+      }
+      o->handheld.exposure_time = e;
     }
   }
   for (const char* required : {"--layout", "--level", "--seed", "--duration", "--out"}) {
     if (!seen.count(required)) return fail(std::string("missing ") + required + " (" + simUsage() + ")");
   }
-  if (o->scenario != Scenario::kStreet && o->motion != MotionKind::kStreet) {
+  if (o->profile == Profile::kHandheld) {
+    if (seen.count("--motion")) return fail("--motion does not apply to --profile handheld (it walks)");
+    if (o->scenario == Scenario::kJunctionStop) {
+      return fail("--scenario junction_stop needs --profile car (the handheld walk has its own pauses)");
+    }
+    o->motion = MotionKind::kHandheld;
+    if (seen.count("--imu-noise-exact")) {
+      if (seen.count("--imu-noise-factor")) return fail("--imu-noise-exact and --imu-noise-factor exclude each other");
+      o->handheld.imu_noise_factor = 1.0;
+      if (!o->handheld.imu_noise_convention) o->handheld.imu_noise_convention = ImuNoiseConvention::kContinuous;
+    }
+  } else {
+    for (const char* handheld_only : {"--ideal-timing", "--td", "--imu-noise-factor", "--imu-noise-convention",
+                                      "--imu-noise-exact", "--readout", "--rolling-shutter-unknown", "--exposure",
+                                      "--no-auto-exposure"}) {
+      if (seen.count(handheld_only)) return fail(std::string(handheld_only) + " needs --profile handheld");
+    }
+  }
+  if (o->scenario != Scenario::kStreet && o->motion == MotionKind::kRotation) {
     return fail(std::string("--scenario ") + toString(o->scenario) + " needs --motion street");
   }
   o->events_config.seed = static_cast<unsigned>(o->seed * 2 + 1);

@@ -123,9 +123,17 @@ void writeConfigFiles(const std::string& out_dir, const SequenceGenerator& g) {
   std::ofstream y(dir / "e2vins.yaml");
   if (!y) throw std::runtime_error((dir / "e2vins.yaml").string() + ": cannot open for writing");
   const std::string output = (fs::absolute(fs::path(out_dir)) / "output").lexically_normal().string() + "/";
+  // The handheld profile writes what a user would know: the IMU noise off by
+  // its factor, td unknown (estimated), the readout only if the user knows it.
+  const HandheldSettings* h = g.handheld();
+  const ImuNoiseStatement statement = h ? h->imu_statement : ImuNoiseStatement();
+  const StatedImuNoise noise = statedImuNoise(o.imu, statement);
+  const bool per_sample = statement.convention == ImuNoiseConvention::kPerSample;
   y << "%YAML:1.0\n"
     << "# e2vins_sim " << toString(l.kind) << " / " << toString(o.level) << " / seed " << o.seed
-    << ": true intrinsics, extrinsic and IMU noise of this sequence.\n\n"
+    << (h ? " (handheld): true intrinsics and extrinsic; IMU noise, td and readout as a user states them "
+            "(the truth is in meta.json).\n\n"
+          : ": true intrinsics, extrinsic and IMU noise of this sequence.\n\n")
     << "imu: 1\nnum_of_cam: " << (stereo ? 2 : 1) << "\n\n"
     << "imu_topic: " << quoted(l.imu_topic) << "\n"
     << "image0_topic: " << quoted(l.image_topic) << "\n"
@@ -142,11 +150,15 @@ void writeConfigFiles(const std::string& out_dir, const SequenceGenerator& g) {
     << "min_dist: " << (l.kind == LayoutKind::kEcmd ? 20 : 30) << "\n"
     << "freq: 10\nF_threshold: 1.0\nshow_track: 1\nflow_back: 1\n\n"
     << "max_solver_time: 0.04\nmax_num_iterations: 8\nkeyframe_parallax: 10.0\n\n"
-    << "acc_n: " << num(o.imu.acc_n) << "\ngyr_n: " << num(o.imu.gyr_n) << "\nacc_w: " << num(o.imu.acc_w)
-    << "\ngyr_w: " << num(o.imu.gyr_w) << "\ng_norm: " << num(o.imu.g_norm)
-    << "\n# densities, as the simulator draws them (VINS-Fusion's per-sample values: per_sample)"
-    << "\nimu_noise_convention: continuous\n\n"
-    << "estimate_td: 0\ntd: 0.0\n\n"
+    << "acc_n: " << num(noise.acc_n) << "\ngyr_n: " << num(noise.gyr_n) << "\nacc_w: " << num(noise.acc_w)
+    << "\ngyr_w: " << num(noise.gyr_w) << "\ng_norm: " << num(o.imu.g_norm)
+    << (per_sample ? "\n# VINS-Fusion's per-sample values at the nominal IMU rate (densities: continuous)"
+                   : "\n# densities, as the simulator draws them (VINS-Fusion's per-sample values: per_sample)")
+    << "\nimu_noise_convention: " << toString(statement.convention) << "\n\n"
+    << (h ? "estimate_td: 1\ntd: 0.0\n\n" : "estimate_td: 0\ntd: 0.0\n\n")
+    << (h && h->readout > 0.0 && h->rolling_shutter_known
+            ? "rolling_shutter: 1\nrolling_shutter_tr: " + num(h->readout) + "\n\n"
+            : std::string())
     << "event_topic: " << quoted(o.events ? l.event_topic : "") << "\n"
     // The method's keys at the library defaults, so that the two never drift apart.
     << "event_window: " << num(kDefaults.event_window) << "\nevent_momentum: " << num(kDefaults.event_momentum)
@@ -169,6 +181,74 @@ void writeConfigFiles(const std::string& out_dir, const SequenceGenerator& g) {
   if (!y) throw std::runtime_error((dir / "e2vins.yaml").string() + ": write failed");
 }
 
+namespace {
+
+std::string handheldJson(const SequenceGenerator& g, const SequenceStats& st) {
+  const HandheldSettings& h = *g.handheld();
+  const WalkParams& w = h.walk;
+  const SensorClock& c = h.clock;
+  const ImuNoise& imu = g.options().imu;
+  const double deg = 180.0 / M_PI;
+  std::ostringstream j;
+  j << "{\n    \"walk\": {\"speed\": " << num(w.speed) << ", \"step_frequency\": " << num(w.step_freq)
+    << ", \"bob_amplitude\": " << num(w.bob_amp) << ", \"sway_amplitude\": " << num(w.sway_amp)
+    << ", \"height\": " << num(w.height) << ", \"pitch_offset_deg\": " << num(w.pitch_offset * deg)
+    << ", \"tremor_rms_deg\": " << num(w.tremor_rms * deg) << ",\n      \"standstills\": [";
+  for (size_t k = 0; k < w.stops.stops.size(); ++k) {
+    const TimeWarp& s = w.stops.stops[k];
+    j << (k ? ", " : "") << "{\"slowing_from\": " << num(s.t_stop - s.ramp) << ", \"stopped_from\": "
+      << num(s.t_stop) << ", \"moving_again\": " << num(s.resumeTime())
+      << ", \"walking_from\": " << num(s.resumeTime() + s.ramp) << "}";
+  }
+  j << "],\n      \"look_arounds\": [";
+  for (size_t k = 0; k < w.turns.size(); ++k) {
+    const LookAround& t = w.turns[k];
+    j << (k ? ", " : "") << "{\"start\": " << num(t.start) << ", \"angle_deg\": " << num(t.angle * deg)
+      << ", \"peak_rate_deg_s\": " << num(t.peakRate() * deg) << ", \"turn_s\": " << num(t.turn)
+      << ", \"hold_s\": " << num(t.hold) << "}";
+  }
+  j << "],\n      \"note\": \"all times true; steps, sway and the forward walk stop at standstills, "
+       "look-arounds and tremor go on\"},\n";
+  std::string dropped;
+  for (const FrameTime& f : frameTimes(c, g.layout().frame_rate, g.options().duration, 0.5 * h.readout)) {
+    if (f.dropped) dropped += (dropped.empty() ? "" : ", ") + std::to_string(f.index);
+  }
+  j << "    \"clock\": {\"td\": " << num(c.td)
+    << ", \"td_meaning\": \"VINS-Fusion's: IMU time of a frame = its stamp + td; the camera stamps a frame whose "
+       "middle row is exposed at true time t with t - td + jitter; events carry t - td\", \"stamp_jitter_sigma\": "
+    << num(c.stamp_jitter) << ", \"drop_rate\": " << num(c.drop_rate)
+    << ", \"frame_rate_scale\": " << num(c.rate_scale) << ", \"frame_rate_wobble\": " << num(c.rate_wobble)
+    << ", \"frame_rate_wobble_period\": " << num(c.wobble_period) << ", \"first_frame\": " << num(c.first_frame)
+    << ", \"imu_interval_jitter\": " << num(c.imu_jitter) << ", \"imu_interval_min\": " << num(st.imu_dt_min)
+    << ", \"imu_interval_max\": " << num(st.imu_dt_max) << ", \"frames_dropped\": " << st.frames_dropped
+    << ", \"dropped_frames\": [" << dropped << "]},\n";
+  const StatedImuNoise stated = statedImuNoise(imu, h.imu_statement);
+  j << "    \"imu_noise_statement\": {\"factor\": " << num(h.imu_statement.factor)
+    << ", \"convention\": " << quoted(toString(h.imu_statement.convention)) << ", \"written\": {\"acc_n\": "
+    << num(stated.acc_n) << ", \"gyr_n\": " << num(stated.gyr_n) << ", \"acc_w\": " << num(stated.acc_w)
+    << ", \"gyr_w\": " << num(stated.gyr_w) << "}, \"true_densities\": {\"acc_n\": " << num(imu.acc_n)
+    << ", \"gyr_n\": " << num(imu.gyr_n) << ", \"acc_w\": " << num(imu.acc_w) << ", \"gyr_w\": "
+    << num(imu.gyr_w) << "}, \"per_sample\": \"n * sqrt(2 * rate), w * sqrt(rate) at the nominal rate\"},\n";
+  j << "    \"rolling_shutter\": {\"readout\": " << num(h.readout)
+    << ", \"line_delay\": " << num(h.readout / g.layout().camera.height)
+    << ", \"in_config\": " << (h.readout > 0.0 && h.rolling_shutter_known ? "true" : "false")
+    << ", \"row_time\": \"t + (row - height / 2) * line_delay, t the frame's true time; events have none\"},\n"
+    << "    \"exposure\": {\"time\": " << num(h.exposure.time) << ", \"blur_samples_max\": "
+    << Exposure::kMaxBlurSamples << ", \"gain_steps\": [";
+  for (size_t k = 0; k < h.exposure.steps.size(); ++k) {
+    const GainStep& s = h.exposure.steps[k];
+    j << (k ? ", " : "") << "{\"t\": " << num(s.t) << ", \"ramp\": " << num(s.ramp) << ", \"from\": " << num(s.from)
+      << ", \"to\": " << num(s.to) << "}";
+  }
+  j << "], \"note\": \"frames only: each row averages renders spread over [t_row - time / 2, t_row + time / 2], "
+       "one per 2 px of blur (or less) at the frame's motion (odd, up to blur_samples_max), times the gain at the "
+       "frame's t (cosine ramps)\"},\n"
+    << "    \"max_angular_rate\": " << num(st.max_angular_rate) << "\n  }";
+  return j.str();
+}
+
+}  // namespace
+
 void writeMetaJson(const std::string& out_dir, const SequenceGenerator& g, const SequenceStats& st) {
   const fs::path path = fs::path(out_dir) / "meta.json";
   const Layout& l = g.layout();
@@ -184,8 +264,11 @@ void writeMetaJson(const std::string& out_dir, const SequenceGenerator& g, const
     << "  \"level\": " << quoted(toString(o.level)) << ",\n"
     << "  \"seed\": " << o.seed << ",\n"
     << "  \"duration\": " << num(o.duration) << ",\n"
-    << "  \"motion\": " << quoted(o.motion == MotionKind::kStreet ? "street" : "rotation") << ",\n"
+    << "  \"motion\": "
+    << quoted(o.motion == MotionKind::kStreet ? "street" : o.motion == MotionKind::kRotation ? "rotation" : "handheld")
+    << ",\n"
     << "  \"scenario\": " << quoted(toString(o.scenario)) << ",\n"
+    << (g.handheld() ? "  \"profile\": \"handheld\",\n  \"handheld\": " + handheldJson(g, st) + ",\n" : "")
     << "  \"standstill\": "
     << (g.trajectory().warp().active()
             ? "{\"brake_from\": " + num(g.trajectory().warp().t_stop - g.trajectory().warp().ramp) +
@@ -197,7 +280,11 @@ void writeMetaJson(const std::string& out_dir, const SequenceGenerator& g, const
     << "  \"imu_noise_free\": " << (o.imu_noise_free ? "true" : "false") << ",\n"
     << "  \"events_enabled\": " << (o.events ? "true" : "false") << ",\n"
     << "  \"start_time\": " << o.start_time << ",\n"
-    << "  \"clock\": \"bag time = start_time + sequence time; groundtruth.txt and mask names use it\",\n"
+    << "  \"clock\": "
+    << (g.handheld() ? "\"bag time = start_time + sequence time; IMU and groundtruth.txt on the true (IMU) clock, "
+                       "images, mask names (the image stamps) and events on the camera's (see handheld.clock)\""
+                     : "\"bag time = start_time + sequence time; groundtruth.txt and mask names use it\"")
+    << ",\n"
     << "  \"frame_rate\": " << num(l.frame_rate) << ",\n"
     << "  \"imu_rate\": " << num(o.imu.rate) << ",\n"
     << "  \"event_sample_rate\": " << num(l.frame_rate * g.substeps()) << ",\n"

@@ -66,11 +66,8 @@ Renderer::Renderer(std::shared_ptr<const CameraModel> camera, const Eigen::Isome
   }
 }
 
-void Renderer::render(const Scene& scene, const BodyState& body, RenderOutput* out, int threads) const {
-  out->intensity.create(height_, width_, CV_32FC1);
-  out->object.create(height_, width_, CV_16SC1);
-  out->depth.create(height_, width_, CV_32FC1);
-
+void Renderer::visibleBoxes(const Scene& scene, const BodyState& body, std::vector<FrameBox>* kept,
+                            std::vector<Eigen::Vector4d>* rects) const {
   const Eigen::Isometry3d world_T_body = Eigen::Translation3d(body.p) * body.q;
   const Eigen::Isometry3d world_T_cam = world_T_body * body_T_cam_;
   const Eigen::Matrix3d r_cw = world_T_cam.linear().transpose();
@@ -91,8 +88,6 @@ void Renderer::render(const Scene& scene, const BodyState& body, RenderOutput* o
   }
 
   // Project each box (clipped at the near plane) to a normalized-plane rectangle.
-  std::vector<Eigen::Vector4d> rects;
-  std::vector<FrameBox> kept;
   for (const FrameBox& b : boxes) {
     Eigen::Vector3d corners[8];
     for (int c = 0; c < 8; ++c) {
@@ -120,40 +115,92 @@ void Renderer::render(const Scene& scene, const BodyState& body, RenderOutput* o
       }
     }
     if (x0 > x1) continue;  // entirely behind the camera
-    rects.emplace_back(x0, y0, x1, y1);
-    kept.push_back(b);
+    rects->emplace_back(x0, y0, x1, y1);
+    kept->push_back(b);
   }
+}
 
-  // Per-tile box lists, compressed (start offsets + flat indices).
-  std::vector<int> tile_start(tiles_.size() + 1, 0), tile_boxes;
-  for (size_t t = 0; t < tiles_.size(); ++t) {
+void Renderer::tileLists(const std::vector<Eigen::Vector4d>& rects, int tile_begin, int tile_end,
+                         std::vector<int>* tile_start, std::vector<int>* tile_boxes) const {
+  tile_start->assign(tiles_.size() + 1, 0);
+  tile_boxes->clear();
+  for (int t = tile_begin; t < tile_end; ++t) {
     const Tile& tile = tiles_[t];
-    tile_start[t] = static_cast<int>(tile_boxes.size());
-    for (size_t k = 0; k < kept.size(); ++k) {
+    (*tile_start)[t] = static_cast<int>(tile_boxes->size());
+    for (size_t k = 0; k < rects.size(); ++k) {
       const Eigen::Vector4d& r = rects[k];
       if (tile.unbounded || (r[0] <= tile.nx1 && r[2] >= tile.nx0 && r[1] <= tile.ny1 && r[3] >= tile.ny0)) {
-        tile_boxes.push_back(static_cast<int>(k));
+        tile_boxes->push_back(static_cast<int>(k));
       }
     }
   }
-  tile_start[tiles_.size()] = static_cast<int>(tile_boxes.size());
+  (*tile_start)[tile_end] = static_cast<int>(tile_boxes->size());
+}
+
+void Renderer::render(const Scene& scene, const BodyState& body, RenderOutput* out, int threads) const {
+  out->intensity.create(height_, width_, CV_32FC1);
+  out->object.create(height_, width_, CV_16SC1);
+  out->depth.create(height_, width_, CV_32FC1);
+
+  std::vector<FrameBox> kept;
+  std::vector<Eigen::Vector4d> rects;
+  visibleBoxes(scene, body, &kept, &rects);
+  // Per-tile box lists, compressed (start offsets + flat indices).
+  std::vector<int> tile_start, tile_boxes;
+  tileLists(rects, 0, static_cast<int>(tiles_.size()), &tile_start, &tile_boxes);
 
   const int n = std::max(1, std::min(threads, static_cast<int>(tiles_.size())));
   if (n == 1) {
-    renderTiles(scene, body, kept, tile_start, tile_boxes, 0, static_cast<int>(tiles_.size()), out);
+    renderTiles(scene, body, kept, tile_start, tile_boxes, 0, static_cast<int>(tiles_.size()), 0, height_, out);
     return;
   }
   std::vector<std::thread> workers;
   for (int k = 0; k < n; ++k) {
     const int a = static_cast<int>(tiles_.size()) * k / n, b = static_cast<int>(tiles_.size()) * (k + 1) / n;
-    workers.emplace_back([&, a, b] { renderTiles(scene, body, kept, tile_start, tile_boxes, a, b, out); });
+    workers.emplace_back(
+        [&, a, b] { renderTiles(scene, body, kept, tile_start, tile_boxes, a, b, 0, height_, out); });
   }
+  for (auto& w : workers) w.join();
+}
+
+double Renderer::rowTime(double t_mid, double line_delay, int row) const {
+  return t_mid + (row - 0.5 * height_) * line_delay;
+}
+
+// Row by row: each row gets its own pose, its own boxes (agents where they
+// are at that instant) and culls them against its own tiles only.
+void Renderer::renderRollingShutter(const Scene& scene, const Trajectory& trajectory, double t_mid,
+                                    double line_delay, RenderOutput* out, int threads) const {
+  out->intensity.create(height_, width_, CV_32FC1);
+  out->object.create(height_, width_, CV_16SC1);
+  out->depth.create(height_, width_, CV_32FC1);
+  auto rows = [&](int y_begin, int y_end) {
+    std::vector<FrameBox> kept;
+    std::vector<Eigen::Vector4d> rects;
+    std::vector<int> tile_start, tile_boxes;
+    for (int y = y_begin; y < y_end; ++y) {
+      const BodyState body = trajectory.at(rowTime(t_mid, line_delay, y));
+      kept.clear();
+      rects.clear();
+      visibleBoxes(scene, body, &kept, &rects);
+      const int tile_begin = (y / kTile) * tiles_x_, tile_end = tile_begin + tiles_x_;
+      tileLists(rects, tile_begin, tile_end, &tile_start, &tile_boxes);
+      renderTiles(scene, body, kept, tile_start, tile_boxes, tile_begin, tile_end, y, y + 1, out);
+    }
+  };
+  const int n = std::max(1, std::min(threads, height_));
+  if (n == 1) {
+    rows(0, height_);
+    return;
+  }
+  std::vector<std::thread> workers;
+  for (int k = 0; k < n; ++k) workers.emplace_back(rows, height_ * k / n, height_ * (k + 1) / n);
   for (auto& w : workers) w.join();
 }
 
 void Renderer::renderTiles(const Scene& scene, const BodyState& body, const std::vector<FrameBox>& boxes,
                            const std::vector<int>& tile_start, const std::vector<int>& tile_boxes,
-                           int tile_begin, int tile_end, RenderOutput* out) const {
+                           int tile_begin, int tile_end, int row_begin, int row_end, RenderOutput* out) const {
   const Eigen::Isometry3d world_T_cam = (Eigen::Translation3d(body.p) * body.q) * body_T_cam_;
   const Eigen::Matrix3d r_wc = world_T_cam.linear();
   const Eigen::Vector3d o = world_T_cam.translation();
@@ -163,7 +210,7 @@ void Renderer::renderTiles(const Scene& scene, const BodyState& body, const std:
     const Tile& tile = tiles_[t];
     const int* list = tile_boxes.data() + tile_start[t];
     const int count = tile_start[t + 1] - tile_start[t];
-    for (int y = tile.y0; y < tile.y1; ++y) {
+    for (int y = std::max(tile.y0, row_begin); y < std::min(tile.y1, row_end); ++y) {
       float* intensity = out->intensity.ptr<float>(y);
       int16_t* object = out->object.ptr<int16_t>(y);
       float* depth = out->depth.ptr<float>(y);

@@ -1,5 +1,7 @@
 #include "e2vins/sim/trajectory.h"
 
+#include "e2vins/sim/handheld_motion.h"
+
 #include <cmath>
 #include <random>
 
@@ -96,7 +98,20 @@ Trajectory::Trajectory(MotionKind kind, const Eigen::Matrix3d& body_nominal, uin
   }
 }
 
+Trajectory::Trajectory(const WalkParams& walk, const Eigen::Matrix3d& body_nominal)
+    : kind_(MotionKind::kHandheld),
+      body_nominal_(body_nominal),
+      mean_speed_(walk.speed),
+      handheld_(std::make_shared<HandheldMotion>(walk)) {}
+
 BodyState Trajectory::at(double t) const {
+  if (handheld_) {
+    // The walk moves a forward-left-up frame; the layout's body sits on it as R_wb = R_walk R_nominal.
+    BodyState s = handheld_->at(t);
+    s.q = Eigen::Quaterniond(s.q.toRotationMatrix() * body_nominal_).normalized();
+    s.omega = body_nominal_.transpose() * s.omega;
+    return s;
+  }
   if (!warp_.active()) return unwarped(t);
   BodyState s = unwarped(warp_.tau(t));
   const double r = warp_.rate(t), r_dot = warp_.rateDot(t);

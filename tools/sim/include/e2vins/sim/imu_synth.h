@@ -31,6 +31,9 @@ class ImuSynthesizer {
 
   // Call once per IMU time step, in order.
   ImuSample measure(const BodyState& truth);
+  // The same after an interval of dt s (irregular sampling): white noise
+  // n / sqrt(dt), bias step w * sqrt(dt).
+  ImuSample measure(const BodyState& truth, double dt);
 
   // Noise-free specific force in the body frame.
   static Eigen::Vector3d specificForce(const BodyState& truth, double g_norm);

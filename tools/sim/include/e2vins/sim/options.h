@@ -7,6 +7,7 @@
 #include "e2vins/common/config.h"
 #include "e2vins/sim/imu_synth.h"
 #include "e2vins/sim/layout.h"
+#include "e2vins/sim/profile.h"
 #include "e2vins/sim/scenario.h"
 #include "e2vins/sim/scene.h"
 #include "e2vins/sim/trajectory.h"
@@ -20,7 +21,9 @@ struct SimOptions {
   uint64_t seed = 0;
   double duration = 0.0;  // s
   std::string out_dir;
-  MotionKind motion = MotionKind::kStreet;
+  MotionKind motion = MotionKind::kStreet;  // kHandheld with --profile handheld
+  Profile profile = Profile::kCar;
+  HandheldOverrides handheld;  // --profile handheld only
   Scenario scenario = Scenario::kStreet;
   bool imu_noise_free = false;
   bool events = true;

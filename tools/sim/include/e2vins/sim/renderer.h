@@ -29,6 +29,12 @@ class Renderer {
   Renderer(std::shared_ptr<const CameraModel> camera, const Eigen::Isometry3d& body_T_cam);
 
   void render(const Scene& scene, const BodyState& body, RenderOutput* out, int threads) const;
+  // Rolling shutter: row y shows the world (camera and agents) at
+  // rowTime(t_mid, line_delay, y), as VINS-Mono models it: the middle row
+  // at t_mid, line_delay = readout / height between rows.
+  void renderRollingShutter(const Scene& scene, const Trajectory& trajectory, double t_mid, double line_delay,
+                            RenderOutput* out, int threads) const;
+  double rowTime(double t_mid, double line_delay, int row) const;
 
   // 255 where the first hit is an agent moving faster than kMovingSpeed at t.
   static cv::Mat movingMask(const Scene& scene, const RenderOutput& rendered, double t);
@@ -42,9 +48,16 @@ class Renderer {
     bool unbounded;            // some ray is not in front: never culled
   };
   struct FrameBox;  // per-render box in the world frame
+  // The boxes that may be seen from `body` and their normalized-plane bounds.
+  void visibleBoxes(const Scene& scene, const BodyState& body, std::vector<FrameBox>* kept,
+                    std::vector<Eigen::Vector4d>* rects) const;
+  // Per-tile box lists of tiles [tile_begin, tile_end), compressed (start offsets + flat indices).
+  void tileLists(const std::vector<Eigen::Vector4d>& rects, int tile_begin, int tile_end,
+                 std::vector<int>* tile_start, std::vector<int>* tile_boxes) const;
+  // Pixels of tiles [tile_begin, tile_end) within rows [row_begin, row_end).
   void renderTiles(const Scene& scene, const BodyState& body, const std::vector<FrameBox>& boxes,
                    const std::vector<int>& tile_start, const std::vector<int>& tile_boxes, int tile_begin,
-                   int tile_end, RenderOutput* out) const;
+                   int tile_end, int row_begin, int row_end, RenderOutput* out) const;
 
   std::shared_ptr<const CameraModel> camera_;
   Eigen::Isometry3d body_T_cam_;

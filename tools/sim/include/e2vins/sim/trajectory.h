@@ -5,6 +5,7 @@
 
 #include <array>
 #include <cstdint>
+#include <memory>
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -12,7 +13,8 @@
 namespace e2vins {
 namespace sim {
 
-enum class MotionKind { kStreet, kRotation };
+// kHandheld: a walking person's camera (handheld_motion.h).
+enum class MotionKind { kStreet, kRotation, kHandheld };
 
 // Full kinematic state of the body (IMU) frame in the world frame (z up).
 struct BodyState {
@@ -48,17 +50,24 @@ struct TimeWarp {
   double resumeTime() const { return t_stop + wait; }  // the camera starts moving again
 };
 
+class HandheldMotion;
+struct WalkParams;
+
 class Trajectory {
  public:
   // body_nominal: world <- body attitude when all Euler angles are zero
   // (e.g. a z-down body frame for the VIODE layout). The seed varies phases.
   Trajectory(MotionKind kind, const Eigen::Matrix3d& body_nominal, uint64_t seed, const TimeWarp& warp = {});
+  // The handheld walk (kind kHandheld); its pauses are part of the walk, warp() stays inactive.
+  Trajectory(const WalkParams& walk, const Eigen::Matrix3d& body_nominal);
 
   BodyState at(double t) const;
   MotionKind kind() const { return kind_; }
   const TimeWarp& warp() const { return warp_; }
   // Mean forward speed along the street (0 for the rotation motion).
   double meanSpeed() const { return mean_speed_; }
+  // The walk of a kHandheld trajectory, null otherwise.
+  const HandheldMotion* handheld() const { return handheld_.get(); }
 
  private:
   BodyState unwarped(double t) const;
@@ -69,6 +78,7 @@ class Trajectory {
   double mean_speed_ = 0.0;
   double height_ = 1.5;
   SineSum x_, y_, z_, yaw_, pitch_, roll_;
+  std::shared_ptr<const HandheldMotion> handheld_;
 };
 
 }  // namespace sim
