@@ -7,6 +7,7 @@
 
 #include <ceres/ceres.h>
 
+#include "e2vins/estimator/bias_prior_factor.h"
 #include "e2vins/estimator/imu_consistency.h"
 #include "e2vins/estimator/imu_factor.h"
 #include "e2vins/estimator/imu_noise_scale.h"
@@ -96,37 +97,6 @@ constexpr double kMisfitMinWeight = 0.5;
 constexpr double kMisfitMinWeightedShare = 0.5;
 // Weight of one frame's median in the slow noise estimate (~1 s at 10 Hz).
 constexpr double kNoiseEstimateRate = 0.1;
-
-// Prior on the biases of the oldest window frame until a marginalization
-// prior carries that information: with little rotation, a tilted gravity and
-// an accelerometer bias explain the same measurements, so without it the
-// solver trades degrees of tilt for bias.
-constexpr double kAccBiasPriorSigma = 0.1;    // m/s^2, around zero
-constexpr double kGyroBiasPriorSigma = 0.01;  // rad/s, around the alignment's estimate
-
-class BiasPriorFactor : public ceres::SizedCostFunction<6, 9> {
- public:
-  BiasPriorFactor(const Eigen::Vector3d& ba0, const Eigen::Vector3d& bg0) : ba0_(ba0), bg0_(bg0) {}
-  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
-    const double* sb = parameters[0];
-    for (int i = 0; i < 3; ++i) {
-      residuals[i] = (sb[3 + i] - ba0_[i]) / kAccBiasPriorSigma;
-      residuals[3 + i] = (sb[6 + i] - bg0_[i]) / kGyroBiasPriorSigma;
-    }
-    if (jacobians && jacobians[0]) {
-      Eigen::Map<Eigen::Matrix<double, 6, 9, Eigen::RowMajor>> J(jacobians[0]);
-      J.setZero();
-      for (int i = 0; i < 3; ++i) {
-        J(i, 3 + i) = 1.0 / kAccBiasPriorSigma;
-        J(3 + i, 6 + i) = 1.0 / kGyroBiasPriorSigma;
-      }
-    }
-    return true;
-  }
-
- private:
-  Eigen::Vector3d ba0_, bg0_;
-};
 
 double yawOf(const Eigen::Matrix3d& R) { return std::atan2(R(1, 0), R(0, 0)); }
 

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "analytic_motion.h"
+#include "e2vins/estimator/bias_prior_factor.h"
 #include "e2vins/estimator/imu_factor.h"
 #include "e2vins/estimator/pose_manifold.h"
 #include "e2vins/estimator/reprojection_factor.h"
@@ -257,4 +258,79 @@ TEST_F(StereoFactorTest, ZeroInverseDepthFailsInsteadOfInf) {
   const double* params[] = {ex_.data(), ex1_.data(), zero.data()};
   Eigen::Vector2d r;
   EXPECT_FALSE(same_frame.Evaluate(params, r.data(), nullptr));
+}
+
+TEST(BiasPriorFactor, WhitensTheBiasOffsetsAndIgnoresVelocity) {
+  const Eigen::Vector3d ba0(0.01, -0.02, 0.03), bg0(0.001, 0.002, -0.003);
+  BiasPriorFactor factor(ba0, bg0);
+  std::vector<double> sb = {1.0, -2.0, 3.0, 0.01, -0.02, 0.03, 0.001, 0.002, -0.003};
+  const double* params[] = {sb.data()};
+  Eigen::Matrix<double, 6, 1> r;
+  ASSERT_TRUE(factor.Evaluate(params, r.data(), nullptr));
+  EXPECT_LT(r.norm(), 1e-15);  // at its centre, whatever the velocity
+  sb[4] += 0.05;  // ba_y
+  sb[8] -= 0.02;  // bg_z
+  ASSERT_TRUE(factor.Evaluate(params, r.data(), nullptr));
+  EXPECT_NEAR(r[1], 0.05 / BiasPriorFactor::kAccSigma, 1e-12);
+  EXPECT_NEAR(r[5], -0.02 / BiasPriorFactor::kGyroSigma, 1e-12);
+  EXPECT_NEAR(r.norm(), std::hypot(r[1], r[5]), 1e-12);
+  const std::vector<std::vector<double>> blocks = {sb};
+  const std::vector<const ceres::Manifold*> manifolds = {nullptr};
+  const auto ana = e2vins_test::analyticTangentJacobians(factor, blocks, manifolds);
+  const auto num = e2vins_test::numericTangentJacobians(factor, blocks, manifolds);
+  EXPECT_LT(e2vins_test::jacobianRelativeError(ana, num), 1e-6);
+  EXPECT_EQ(ana[0].leftCols(3).cwiseAbs().maxCoeff(), 0.0);
+}
+
+// The window's gauge: a yaw rotation and a shift of every pose and velocity
+// change no residual (gravity stays vertical, inverse depths are anchored in
+// their frames); a pitch does change the IMU residual, so the gauge has four
+// directions, which the estimator holds fixed after each solve.
+TEST(Gauge, YawAndPositionOfTheWholeWindowLeaveResidualsUnchanged) {
+  const AnalyticMotion motion;
+  auto pre = std::make_shared<ImuPreintegration>(motion.imu(0.2), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(),
+                                                 ImuNoise());
+  for (int k = 1; k <= 40; ++k) pre->push(motion.imu(0.2 + 0.1 * k / 40));
+  ImuFactor imu(pre, motion.gravity());
+  std::mt19937 rng(3);
+  const auto si = motion.at(0.2), sj = motion.at(0.3);
+  struct Window {
+    std::vector<double> pose_i, sb_i, pose_j, sb_j;
+  };
+  Window w{poseBlock(si.p + randomVector(rng, 0.05), si.q * randomRotation(rng, 0.02)), std::vector<double>(9, 0.0),
+           poseBlock(sj.p + randomVector(rng, 0.05), sj.q * randomRotation(rng, 0.02)), std::vector<double>(9, 0.0)};
+  for (int i = 0; i < 3; ++i) {
+    w.sb_i[i] = si.v[i] + 0.05;
+    w.sb_j[i] = sj.v[i] - 0.03;
+  }
+  const Eigen::Quaterniond q_bc(Eigen::Matrix3d((Eigen::Matrix3d() << 0, 0, 1, -1, 0, 0, 0, -1, 0).finished()));
+  std::vector<double> ex = poseBlock(Eigen::Vector3d(0.05, -0.02, 0.01), q_bc), inv_depth = {0.2};
+  ReprojectionFactor reprojection(Eigen::Vector3d(0.1, -0.05, 1.0), Eigen::Vector3d(0.12, -0.04, 1.0), 300.0);
+
+  auto residuals = [&](const Window& x) {
+    Eigen::Matrix<double, 17, 1> r;
+    const double* imu_params[] = {x.pose_i.data(), x.sb_i.data(), x.pose_j.data(), x.sb_j.data()};
+    const double* vis_params[] = {x.pose_i.data(), x.pose_j.data(), ex.data(), inv_depth.data()};
+    EXPECT_TRUE(imu.Evaluate(imu_params, r.data(), nullptr));
+    EXPECT_TRUE(reprojection.Evaluate(vis_params, r.data() + 15, nullptr));
+    return r;
+  };
+  auto moved = [](const Window& x, const Eigen::Quaterniond& R, const Eigen::Vector3d& t) {
+    Window y = x;
+    for (auto* pose : {&y.pose_i, &y.pose_j})
+      writePose(R * posePosition(pose->data()) + t, R * poseRotation(pose->data()), pose->data());
+    for (auto* sb : {&y.sb_i, &y.sb_j}) {
+      const Eigen::Vector3d v = R * Eigen::Map<const Eigen::Vector3d>(sb->data());
+      for (int i = 0; i < 3; ++i) (*sb)[i] = v[i];
+    }
+    return y;
+  };
+  const Eigen::Matrix<double, 17, 1> r0 = residuals(w);
+  ASSERT_GT(r0.norm(), 0.1);
+  const Eigen::Quaterniond yaw(Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitZ()));
+  const Eigen::Matrix<double, 17, 1> r_gauge = residuals(moved(w, yaw, Eigen::Vector3d(3.0, -2.0, 0.5)));
+  EXPECT_LT((r_gauge - r0).norm(), 1e-8 * r0.norm());
+  const Eigen::Quaterniond pitch(Eigen::AngleAxisd(0.05, Eigen::Vector3d::UnitY()));
+  const Eigen::Matrix<double, 17, 1> r_pitch = residuals(moved(w, pitch, Eigen::Vector3d::Zero()));
+  EXPECT_GT((r_pitch.head<15>() - r0.head<15>()).norm(), 1.0);
 }
