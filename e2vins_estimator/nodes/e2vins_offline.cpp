@@ -380,6 +380,7 @@ int main(int argc, char** argv) {
   summary.set("tracks_dropped_as_moving", static_cast<int64_t>(stats.tracks_dropped_as_moving));
   summary.set("frames_at_rest", static_cast<int64_t>(stats.frames_at_rest));
   summary.set("imu_noise_sigma_scale", stats.imu_noise_sigma_scale);
+  summary.set("td_s", stats.td);
   const e2vins::TrackLifeSummary lives = pipeline.trackLives();
   summary.set("track_life_median_frames", lives.median_frames);
   summary.set("track_life_p90_frames", lives.p90_frames);

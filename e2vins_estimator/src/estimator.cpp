@@ -449,6 +449,7 @@ EstimatorResult Estimator::processFrame(const FeatureFrame& frame) {
   res.pose.q = poseRotation(slots_[frame_count_].pose);
   res.velocity = Eigen::Map<const Eigen::Vector3d>(slots_[frame_count_].speedbias);
   res.imu_noise_sigma_scale = imu_noise_scale_.sigma();
+  res.td = td_;
   const auto slide_start = std::chrono::steady_clock::now();
   slideWindow(keyframe);
   res.marginalization_ms =

@@ -436,6 +436,7 @@ Pipeline::BackEndOutcome Pipeline::runBackEnd(const FeatureFrame& frame, FrameRe
   const EstimatorResult result = estimator_->processFrame(frame);
   report.at_rest = result.at_rest;
   report.imu_noise_sigma_scale = result.imu_noise_sigma_scale;
+  report.td = result.td;
   if (result.init_attempted) {
     report.init_attempted = true;
     report.init_refused_by_first_solve = result.init_attempt.diagnostics.refused_at == "first_solve";
@@ -490,6 +491,17 @@ void Pipeline::noteImuNoiseScale(double sigma_scale) {
   stats_.imu_noise_sigma_scale = sigma_scale;
 }
 
+// With estimate_td, one line whenever the offset has moved 5 ms since the last.
+void Pipeline::noteTd(double td) {
+  stats_.td = td;
+  if (!config_.estimate_td || (td_logged_ && std::abs(td - logged_td_) < 0.005)) return;
+  td_logged_ = true;
+  logged_td_ = td;
+  char line[96];
+  std::snprintf(line, sizeof(line), "camera-IMU time offset td now %.1f ms", td * 1000.0);
+  log(line);
+}
+
 void Pipeline::collectBackEnd() {
   std::deque<BackEndOutcome> finished;
   {
@@ -507,7 +519,10 @@ void Pipeline::collectBackEnd() {
     }
     if (report.init_attempted) ++stats_.init_attempts;
     if (report.at_rest) ++stats_.frames_at_rest;
-    if (report.pose_valid) noteImuNoiseScale(report.imu_noise_sigma_scale);
+    if (report.pose_valid) {
+      noteImuNoiseScale(report.imu_noise_sigma_scale);
+      noteTd(report.td);
+    }
     if (report.init_refused_by_first_solve) ++stats_.init_refused_by_first_solve;
     if (report.initialized && !stats_.initialized) {
       stats_.initialized = true;

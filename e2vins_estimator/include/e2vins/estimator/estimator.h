@@ -71,6 +71,7 @@ struct EstimatorResult {
   InitAttempt init_attempt;
   // Factor the stated IMU noise sigma is corrected by (imu_noise_scale.h).
   double imu_noise_sigma_scale = 1.0;
+  double td = 0.0;  // camera-IMU time offset in use (estimated with estimate_td)
 };
 
 // What the weight update sees after each solve of a frame.

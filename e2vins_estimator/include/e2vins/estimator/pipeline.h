@@ -80,6 +80,7 @@ struct FrameReport {
   bool init_attempted = false;               // the estimator tried to initialize on this frame
   bool init_refused_by_first_solve = false;  // ... and its first solve refused it
   double imu_noise_sigma_scale = 1.0;        // the estimator's correction of the stated IMU noise
+  double td = 0.0;                           // camera-IMU time offset in use
   std::vector<FeatureWeightRecord> weights;
   cv::Mat dynamicity;        // CV_32F, empty without events
   cv::Mat event_count;       // CV_32F, empty without events
@@ -97,6 +98,7 @@ struct PipelineStats {
   uint64_t tracks_dropped_as_moving = 0;  // by the tracker's motion check before initialization
   uint64_t frames_at_rest = 0;            // standstill frames (zero-velocity updates)
   double imu_noise_sigma_scale = 1.0;     // latest correction of the stated IMU noise sigma
+  double td = 0.0;                        // latest camera-IMU time offset (s)
   DropCounters dropped;  // by kind; repaired/kept-but-noted kinds end in _kept
   bool events_absent = false;  // an event topic was configured but never delivered
   std::vector<double> solve_ms;
@@ -171,6 +173,7 @@ class Pipeline {
   // Counts finished frames into stats_ and the log; their reports go to ready_.
   void collectBackEnd();
   void noteImuNoiseScale(double sigma_scale);
+  void noteTd(double td);
   // The estimator state the front ends of the next image may use: that of
   // the frame before the newest one handed over (waits for it).
   MotionSnapshot snapshotForFrontEnd();
@@ -217,6 +220,8 @@ class Pipeline {
   // Refused initialization attempts go to the log at most once a second.
   double last_init_log_t_ = -1e300;
   double logged_imu_noise_sigma_scale_ = 1.0;
+  double logged_td_ = 0.0;
+  bool td_logged_ = false;
   TrackLifetimes track_lifetimes_;  // of the frames handed to the back end
   int init_attempts_unlogged_ = 0;
   std::vector<std::string> back_end_log_;
