@@ -14,8 +14,8 @@ namespace {
 const char* const kIgnoredKeys[] = {
     "load_previous_pose_graph", "pose_graph_save_path", "save_image", "use_gpu", "use_gpu_acc_flow",
     "use_gpu_ceres", "pose_graph_result_path", "skip_cnt", "skip_dis", "loop_closure", "pattern_file",
-    "brief_pattern_file", "fast_relocalization", "min_loop_num", "nonlinear_opt", "rolling_shutter",
-    "rolling_shutter_tr", "visualize_imu_forward", "visualize_camera_size", "model_type", "camera_name",
+    "brief_pattern_file", "fast_relocalization", "min_loop_num", "nonlinear_opt",
+    "visualize_imu_forward", "visualize_camera_size", "model_type", "camera_name",
     "use_ransac", "use_dyna_init", "dyna_init_thresh", "dynamic_thresh", "extrinsicRotation",
     "extrinsicTranslation", "ex_calib_result_path", "vins_res_path", "support_path"};
 
@@ -216,6 +216,10 @@ Config loadConfig(const std::string& yaml_path) {
   }
   c.estimate_td = yaml.optionalBool("estimate_td", false);
   c.td = yaml.optionalDouble("td", 0.0, -1.0, 1.0);
+  if (yaml.optionalBool("rolling_shutter", false))
+    c.rolling_shutter_readout = yaml.requireDouble("rolling_shutter_tr");
+  else
+    yaml.markKnown("rolling_shutter_tr");
 
   readDynamicityKeys(yaml, c);
   const std::string event_calib = yaml.optionalString("event_calib", "");
@@ -253,6 +257,7 @@ void validateConfig(const Config& c) {
   if (static_cast<int>(c.cameras.size()) != c.num_of_cam)
     throw ConfigError(c.source_file, "num_of_cam", "does not match the cameras configured");
   requireInRange(c, "max_solver_time", c.max_solver_time, 0, 10, true);
+  requireInRange(c, "rolling_shutter_tr", c.rolling_shutter_readout, 0, 0.2);
   requireInRange(c, "keyframe_parallax", c.keyframe_parallax, 0, 1000, true);
   if (c.use_imu) {
     requireInRange(c, "acc_n", c.acc_n, 0, 100, true);

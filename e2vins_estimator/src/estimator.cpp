@@ -186,6 +186,7 @@ Estimator::Estimator(const Config& config, const EstimatorOptions& options)
   gravity_ = Eigen::Vector3d(0, 0, config.g_norm);
   loadCalibrationFromConfig();
   clearLatestState();
+  features_.setRollingShutter(config.rolling_shutter_readout, std::max(1, config.image_height));
   if (config.stereo()) {
     const Eigen::Matrix3d R_bc0 = config.cameras[0].body_T_cam.block<3, 3>(0, 0);
     const Eigen::Matrix3d R_bc1 = config.cameras[1].body_T_cam.block<3, 3>(0, 0);

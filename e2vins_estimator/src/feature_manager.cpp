@@ -12,16 +12,27 @@ constexpr double kMinDepth = 0.1;    // m; closer points are triangulation noise
 constexpr double kMaxDepth = 500.0;  // m; farther ones carry no translation info
 }  // namespace
 
+Eigen::Vector3d FeatureManager::atStamp(const FeatureObservation& o) const {
+  Eigen::Vector3d pt(o.x, o.y, 1.0);
+  if (readout_ > 0 && std::isfinite(o.vx) && std::isfinite(o.vy)) {
+    const double row_delay = rowDelay(o.v);
+    pt.x() -= o.vx * row_delay;
+    pt.y() -= o.vy * row_delay;
+  }
+  return pt;
+}
+
 bool FeatureManager::addFrame(int slot, const FeatureFrame& frame, double td) {
   int tracked = 0, fresh = 0;
   for (const FeatureObservation& o : frame.features) {
     if (o.camera != 0) continue;  // cam1 observations join below
     if (!std::isfinite(o.x) || !std::isfinite(o.y)) continue;
     TrackObservation ob;
-    ob.pt = Eigen::Vector3d(o.x, o.y, 1.0);
+    ob.pt = atStamp(o);
     ob.uv = Eigen::Vector2d(o.u, o.v);
     ob.vel = Eigen::Vector2d(std::isfinite(o.vx) ? o.vx : 0.0, std::isfinite(o.vy) ? o.vy : 0.0);
     ob.td = td;
+    ob.row_delay = rowDelay(o.v);
     ob.dynamicity = o.dynamicity;
     auto it = tracks_.find(o.id);
     if (it == tracks_.end() || it->second.endFrame() != slot - 1) {
@@ -34,6 +45,14 @@ bool FeatureManager::addFrame(int slot, const FeatureFrame& frame, double td) {
       tracks_[o.id] = f;
       ++fresh;
     } else {
+      // A new corner has no velocity yet; its first observation (the
+      // track's anchor) takes the second one's, for the rolling-shutter and
+      // time-offset corrections alike.
+      TrackObservation& first = it->second.obs.front();
+      if (it->second.obs.size() == 1 && first.vel.isZero()) {
+        first.vel = ob.vel;
+        first.pt.head<2>() -= first.vel * first.row_delay;
+      }
       it->second.obs.push_back(ob);
       ++tracked;
     }
@@ -44,10 +63,11 @@ bool FeatureManager::addFrame(int slot, const FeatureFrame& frame, double td) {
     if (it == tracks_.end() || it->second.endFrame() != slot) continue;  // no cam0 match in this frame
     TrackObservation& ob = it->second.obs.back();
     const Eigen::Vector3d ray = R_c1c0_ * ob.pt;
-    if (min_disparity_ > 0 && !(ray.z() > 0 && (ray.head<2>() / ray.z() - Eigen::Vector2d(o.x, o.y)).norm() >= min_disparity_))
+    const Eigen::Vector3d right = atStamp(o);
+    if (min_disparity_ > 0 && !(ray.z() > 0 && (ray.head<2>() / ray.z() - right.head<2>()).norm() >= min_disparity_))
       continue;
     ob.has_right = true;
-    ob.pt_right = Eigen::Vector3d(o.x, o.y, 1.0);
+    ob.pt_right = right;
   }
   last_tracked_ = tracked;
   if (slot < 2 || tracked < 20 || fresh > tracked) return true;

@@ -170,6 +170,18 @@ TEST_F(ConfigTest, ImageSizeThatDisagreesWithTheCalibrationIsTakenFromIt) {
   EXPECT_TRUE(warned);
 }
 
+TEST_F(ConfigTest, RollingShutterReadoutIsReadWhenSwitchedOn) {
+  auto keys = validKeys();
+  keys["rolling_shutter_tr"] = "0.033";
+  EXPECT_EQ(loadConfig(write(keys)).rolling_shutter_readout, 0.0);  // rolling_shutter absent: global
+  keys["rolling_shutter"] = "1";
+  const Config c = loadConfig(write(keys));
+  EXPECT_DOUBLE_EQ(c.rolling_shutter_readout, 0.033);
+  EXPECT_TRUE(c.unknown_keys.empty());
+  keys["rolling_shutter_tr"] = "0.5";
+  expectError(keys, "rolling_shutter_tr");
+}
+
 TEST_F(ConfigTest, ImuNoiseConventionIsPerSampleUnlessSaidOtherwise) {
   auto keys = validKeys();
   Config c = loadConfig(write(keys));

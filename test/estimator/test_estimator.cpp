@@ -460,3 +460,26 @@ TEST(Estimator, InitParallaxThresholdIsTheSameAngleAtEveryFocalLength) {
   EXPECT_NEAR(small.max_reprojection_error * 250.0, 3.0, 1e-12);
   EXPECT_NEAR(large.max_reprojection_error * 460.0, 3.0, 1e-12);
 }
+
+// A rolling-shutter observation is moved back along its image velocity to
+// the stamp: row v is read (v - H/2) / H * readout after it.
+TEST(FeatureManager, RollingShutterObservationsMoveToTheStamp) {
+  FeatureManager features(0.02);
+  FeatureObservation top, middle;
+  top.id = 1;
+  top.v = 0.0;         // first row: read half a readout before the stamp
+  top.x = 0.1;
+  top.y = -0.2;
+  top.vx = 2.0;        // normalized units per second
+  top.vy = -1.0;
+  middle = top;
+  middle.id = 2;
+  middle.v = 240.0;    // middle row: at the stamp
+  features.setRollingShutter(0.02, 480);
+  Eigen::Vector3d p = features.atStamp(top);
+  EXPECT_NEAR(p.x(), 0.1 + 2.0 * 0.01, 1e-12);
+  EXPECT_NEAR(p.y(), -0.2 - 1.0 * 0.01, 1e-12);
+  EXPECT_NEAR((features.atStamp(middle) - Eigen::Vector3d(0.1, -0.2, 1.0)).norm(), 0.0, 1e-12);
+  features.setRollingShutter(0.0, 480);
+  EXPECT_NEAR((features.atStamp(top) - Eigen::Vector3d(0.1, -0.2, 1.0)).norm(), 0.0, 1e-12);
+}

@@ -91,6 +91,9 @@ struct Config {
   // time offset camera vs IMU
   bool estimate_td = false;
   double td = 0.0;
+  // Rolling shutter (VINS-Mono's rolling_shutter / rolling_shutter_tr): the
+  // readout time of one image (s), 0 for a global shutter.
+  double rolling_shutter_readout = 0.0;
 
   // --- e2vins keys (DESIGN.md §4) ---
   std::string event_topic;        // empty: no events

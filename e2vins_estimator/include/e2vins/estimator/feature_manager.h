@@ -20,6 +20,7 @@ struct TrackObservation {
   Eigen::Vector2d uv{0, 0};      // pixel
   Eigen::Vector2d vel{0, 0};     // normalized-plane velocity
   double td = 0.0;               // time offset the frame was stamped with
+  double row_delay = 0.0;        // rolling shutter: s from the stamp to this row's readout
   double dynamicity = 0.0;
   // Stereo: the same feature in cam1 of this frame, when the matcher found it.
   bool has_right = false;
@@ -61,11 +62,23 @@ class FeatureManager {
     min_disparity_ = min_disparity;
   }
 
+  // Rolling shutter: row v of an image of `height` rows is read out at
+  // stamp + (v - height/2) / height * readout (the middle row at the stamp,
+  // as VINS-Mono's rolling_shutter_tr). Observations are moved back along
+  // their image velocity to the stamp. readout 0: global shutter.
+  void setRollingShutter(double readout, int height) {
+    readout_ = readout;
+    height_ = height;
+  }
+
   // Adds the cam0 observations of frame `slot`, and the cam1 ones (same id)
   // to the cam0 observation they match. Returns true when the
   // previous frame should stay as a keyframe (i.e. marginalize the oldest),
   // false when the second newest can be dropped.
   bool addFrame(int slot, const FeatureFrame& frame, double td);
+  // The normalized point of an observation moved to its frame's stamp.
+  Eigen::Vector3d atStamp(const FeatureObservation& o) const;
+  double rowDelay(double v) const { return readout_ > 0 ? (v - 0.5 * height_) / height_ * readout_ : 0.0; }
 
   // Tracks usable in the optimization: >= 2 observations, anchored early
   // enough to have parallax.
@@ -96,6 +109,8 @@ class FeatureManager {
   int lastTrackedCount() const { return last_tracked_; }
 
  private:
+  double readout_ = 0.0;
+  int height_ = 1;
   double min_parallax_;
   Eigen::Matrix3d R_c1c0_ = Eigen::Matrix3d::Identity();
   double min_disparity_ = 0.0;
