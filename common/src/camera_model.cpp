@@ -281,6 +281,17 @@ bool MeiCamera::projectWithJacobian(const Eigen::Vector3d& point, Eigen::Vector2
 
 // ---------------------------------------------------------------- YAML I/O
 
+namespace {
+// fx, fy, cx, cy of a PINHOLE or PINHOLE_FULL file.
+template <typename Params>
+void readPinholeProjection(YamlReader& yaml, Params* p) {
+  p->fx = yaml.requireDouble("projection_parameters.fx", 1e-6, 1e9);
+  p->fy = yaml.requireDouble("projection_parameters.fy", 1e-6, 1e9);
+  p->cx = yaml.requireDouble("projection_parameters.cx");
+  p->cy = yaml.requireDouble("projection_parameters.cy");
+}
+}  // namespace
+
 std::shared_ptr<const CameraModel> loadCameraModel(const std::string& calib_path) {
   YamlReader yaml(calib_path);
   const std::string type = yaml.requireString("model_type");
@@ -294,10 +305,7 @@ std::shared_ptr<const CameraModel> loadCameraModel(const std::string& calib_path
     p.k2 = yaml.requireDouble("distortion_parameters.k2");
     p.p1 = yaml.requireDouble("distortion_parameters.p1");
     p.p2 = yaml.requireDouble("distortion_parameters.p2");
-    p.fx = yaml.requireDouble("projection_parameters.fx", 1e-6, 1e9);
-    p.fy = yaml.requireDouble("projection_parameters.fy", 1e-6, 1e9);
-    p.cx = yaml.requireDouble("projection_parameters.cx");
-    p.cy = yaml.requireDouble("projection_parameters.cy");
+    readPinholeProjection(yaml, &p);
     return std::make_shared<PinholeCamera>(p);
   }
   if (type == "KANNALA_BRANDT") {
@@ -326,10 +334,7 @@ std::shared_ptr<const CameraModel> loadCameraModel(const std::string& calib_path
     p.k6 = yaml.requireDouble("distortion_parameters.k6");
     p.p1 = yaml.requireDouble("distortion_parameters.p1");
     p.p2 = yaml.requireDouble("distortion_parameters.p2");
-    p.fx = yaml.requireDouble("projection_parameters.fx", 1e-6, 1e9);
-    p.fy = yaml.requireDouble("projection_parameters.fy", 1e-6, 1e9);
-    p.cx = yaml.requireDouble("projection_parameters.cx");
-    p.cy = yaml.requireDouble("projection_parameters.cy");
+    readPinholeProjection(yaml, &p);
     return std::make_shared<PinholeFullCamera>(p);
   }
   if (type == "MEI") {
