@@ -28,7 +28,7 @@ find_package(Ceres REQUIRED)
 
 catkin_package()
 
-# Libraries under common/, feature_tracker/, event_frontend/, e2vins_estimator/
+# Libraries under common/, feature_tracker/, event_frontend/, e2vins_estimator/, simulator/
 # are ROS-free; only targets built from a nodes/ folder or tools/ link ROS.
 set(E2VINS_ROS_INCLUDE_DIRS ${catkin_INCLUDE_DIRS} ${PROJECT_SOURCE_DIR}/common/nodes)
 set(E2VINS_ROS_LIBRARIES ${catkin_LIBRARIES})
@@ -37,6 +37,7 @@ add_subdirectory(common)
 add_subdirectory(event_frontend)
 add_subdirectory(feature_tracker)
 add_subdirectory(e2vins_estimator)
+add_subdirectory(simulator)
 add_subdirectory(tools)
 
 if(CATKIN_ENABLE_TESTING)

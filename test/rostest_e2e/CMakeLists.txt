@@ -26,5 +26,5 @@ if(TARGET e2vins_sim)
     ENVIRONMENT "E2VINS_E2E_SEQUENCE=${E2E_SEQUENCE};ROS_HOME=${CMAKE_CURRENT_BINARY_DIR}/ros_home"
     TIMEOUT 240)
 else()
-  add_test(NAME rostest_e2e_sim COMMAND /bin/sh -c "echo 'rostest_e2e_sim: target e2vins_sim (tools/sim) is missing'; exit 1")
+  add_test(NAME rostest_e2e_sim COMMAND /bin/sh -c "echo 'rostest_e2e_sim: target e2vins_sim (simulator/) is missing'; exit 1")
 endif()
