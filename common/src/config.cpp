@@ -202,6 +202,7 @@ Config loadConfig(const std::string& yaml_path) {
   c.window_size = yaml.optionalInt("window_size", c.window_size, 4, 50);
   c.stereo_min_disparity = yaml.optionalDouble("stereo_min_disparity", c.stereo_min_disparity, 0, 1000);
   c.init_motion_check = yaml.optionalInt("init_motion_check", c.init_motion_check, 0, 2);
+  c.init_from_rest = yaml.optionalBool("init_from_rest", c.init_from_rest);
 
   if (c.use_imu) {
     c.acc_n = yaml.requireDouble("acc_n");

@@ -15,6 +15,7 @@
 #include "e2vins/estimator/pose_manifold.h"
 #include "e2vins/estimator/reprojection_factor.h"
 #include "e2vins/estimator/so3.h"
+#include "e2vins/estimator/rest_initialization.h"
 #include "e2vins/estimator/standstill.h"
 #include "e2vins/estimator/stereo_reprojection_factor.h"
 #include "e2vins/estimator/weighted_loss.h"
@@ -265,6 +266,7 @@ void Estimator::reset() {
   gravity_ = Eigen::Vector3d(0, 0, config_.g_norm);
   have_boundary_ = false;
   latest_valid_ = false;
+  imu_rest_check_.restart();
 }
 
 // ---------------------------------------------------------------- IMU input
@@ -373,16 +375,37 @@ EstimatorResult Estimator::processFrame(const FeatureFrame& frame) {
   frame_count_ = slot;
   const bool keyframe = features_.addFrame(slot, frame, td_);
   if (slot > 0 && s.pre) {
-    // The tracker's own last step, not the displacement since the previous
-    // window frame: at a standstill that frame is the last keyframe, which
-    // may be from before the stop.
+    // Two speeds per track, the smaller counts: the tracker's last step, and
+    // the step from the previous window frame with the gyroscope's rotation
+    // over it taken out (a hand's tremor turns the view by tens of px/s
+    // while the camera stands still).
+    const Eigen::Map<const Eigen::Vector3d> bg(slots_[slot - 1].speedbias + 6);
+    const Eigen::Matrix3d R_bc = poseRotation(extrinsic_).toRotationMatrix();
+    const Eigen::Matrix3d R_cur_prev = R_bc.transpose() * s.pre->deltaQ().toRotationMatrix().transpose() * R_bc;
+    const double interval = s.t - slots_[slot - 1].t;
     std::vector<double> speed_px;
     for (const auto& kv : features_.tracks()) {
       const FeatureTrack& f = kv.second;
-      if (f.endFrame() == slot && f.obs.size() >= 2) speed_px.push_back(f.obs.back().vel.norm() * focalLength());
+      if (f.endFrame() != slot || f.obs.size() < 2) continue;
+      const TrackObservation& cur = f.obs.back();
+      const Eigen::Vector3d turned = R_cur_prev * f.obs[f.obs.size() - 2].pt;
+      const double derotated =
+          turned.z() > 0 ? (cur.pt.head<2>() - turned.head<2>() / turned.z()).norm() / interval : cur.vel.norm();
+      speed_px.push_back(std::min(cur.vel.norm(), derotated) * focalLength());
     }
-    const Eigen::Map<const Eigen::Vector3d> bg(slots_[slot - 1].speedbias + 6);
-    s.at_rest = isStandstill(*s.pre, bg, speed_px);
+    const bool tracks_still = isStandstill(*s.pre, bg, speed_px);
+    s.at_rest = tracks_still;
+    if (!tracks_still) {
+      imu_rest_check_.restart();
+    } else if (initialized_) {
+      const Slot& p = slots_[slot - 1];
+      const Eigen::Map<const Eigen::Vector3d> ba(p.speedbias + 3);
+      const Eigen::Vector3d dv =
+          poseRotation(p.pose) * s.pre->correctedDeltaV(ba, bg) - gravity_ * s.pre->sumDt();
+      const double variance =
+          s.pre->covariance().block<3, 3>(kV, kV).trace() / 3.0 * imu_noise_scale_.variance();
+      s.at_rest = imu_rest_check_.accept(s.t, dv, variance);
+    }
   }
   res.at_rest = s.at_rest;
   last_keyframe_ = keyframe;
@@ -392,6 +415,16 @@ EstimatorResult Estimator::processFrame(const FeatureFrame& frame) {
     if (kv.second.endFrame() == slot) it->second.dynamicity = kv.second.obs.back().dynamicity;
   }
 
+  const int rest_start = !initialized_ && config_.init_from_rest ? restStartSlot() : -1;
+  if (rest_start >= 0) {
+    res.init_attempted = true;
+    res.init_attempt.t = frame.t;
+    if (tryInitializeFromRest(rest_start, &res.init_attempt)) {
+      initialized_ = true;
+    } else {
+      res.init_message = res.init_attempt.message;
+    }
+  }
   if (!initialized_) {
     if (frame_count_ >= 2 && slots_[frame_count_].t - slots_[frame_count_ - 2].t <= kInitFrameSpacing + 1e-6) {
       dropSecondNewest();
@@ -542,6 +575,87 @@ bool Estimator::tryInitialize(InitAttempt* attempt) {
   return true;
 }
 
+// The window's frames from the start of the rest on get the IMU's gravity
+// direction, the mean gyroscope rate as bias and zero velocity; older frames
+// leave the window. Features keep no depth until the camera moves.
+int Estimator::restStartSlot() const {
+  const RestInitOptions options;
+  for (int k = 0; k < frame_count_; ++k) {
+    if (slots_[frame_count_].t - slots_[k].t < options.min_rest_s) break;
+    std::vector<std::vector<Eigen::Vector2d>> tracks;
+    for (const auto& kv : features_.tracks()) {
+      const FeatureTrack& f = kv.second;
+      if (f.start_frame > k || f.endFrame() != frame_count_) continue;
+      std::vector<Eigen::Vector2d> positions;
+      for (size_t j = static_cast<size_t>(k - f.start_frame); j < f.obs.size(); ++j)
+        positions.push_back(f.obs[j].pt.head<2>());
+      tracks.push_back(std::move(positions));
+    }
+    if (tracksStoodStill(tracks, options)) return k;
+  }
+  return -1;
+}
+
+bool Estimator::tryInitializeFromRest(int first, InitAttempt* attempt) {
+  std::vector<ImuSample> samples;
+  for (int k = first + 1; k <= frame_count_; ++k)
+    if (slots_[k].pre)
+      for (const ImuSample& sample : slots_[k].pre->samples())
+        if (samples.empty() || sample.t > samples.back().t) samples.push_back(sample);
+  RestInitOptions options;
+  options.g_norm = config_.g_norm;
+  RestInitResult rest;
+  attempt->diagnostics.refused_at = "rest";
+  attempt->diagnostics.frames = frame_count_ + 1 - first;
+  attempt->diagnostics.tracks = static_cast<int>(features_.tracks().size());
+  if (frame_count_ - first < 1) {
+    attempt->message = "rest initialization: fewer than two frames at rest in the window";
+    return false;
+  }
+  if (!initializeFromRest(samples, options, &rest, &attempt->message)) {
+    attempt->message = "rest initialization: " + attempt->message;
+    return false;
+  }
+  for (int k = 0; k < first; ++k) {
+    features_.removeOldestNoDepth();
+    shiftSlots(0);
+  }
+  if (first > 0) {
+    slots_[0].pre.reset();
+    for (auto it = weights_.begin(); it != weights_.end();)
+      it = features_.tracks().count(it->first) ? std::next(it) : weights_.erase(it);
+  }
+  gravity_ = Eigen::Vector3d(0, 0, config_.g_norm);
+  init_gyro_bias_ = rest.gyro_bias;
+  Eigen::Quaterniond q = rest.q_wb;
+  for (int k = 0; k <= frame_count_; ++k) {
+    Slot& s = slots_[k];
+    if (s.pre) {
+      s.pre->repropagate(Eigen::Vector3d::Zero(), rest.gyro_bias);
+      if (k > 0) q = (q * s.pre->deltaQ()).normalized();
+    }
+    writePose(Eigen::Vector3d::Zero(), q, s.pose);
+    for (int i = 0; i < 3; ++i) {
+      s.speedbias[i] = 0.0;
+      s.speedbias[3 + i] = 0.0;
+      s.speedbias[6 + i] = rest.gyro_bias[i];
+    }
+    s.at_rest = true;
+  }
+  for (auto& kv : features_.tracks()) kv.second.inv_depth = -1.0;
+  attempt->diagnostics.refused_at.clear();
+  attempt->diagnostics.span_s = slots_[frame_count_].t - slots_[0].t;
+  char buf[200];
+  std::snprintf(buf, sizeof(buf),
+                "initialized at rest: %.2f s still, gyroscope bias %.4f rad/s, specific force %.3f m/s^2 "
+                "(halves differ by %.3f, limit %.3f)",
+                rest.span_s, rest.gyro_bias.norm(), rest.mean_specific_force.norm(), rest.half_difference,
+                rest.half_difference_limit);
+  attempt->message = buf;
+  attempt->accepted = true;
+  return true;
+}
+
 // A window that grew long through a standstill (no keyframes: the second
 // newest goes) sheds its oldest frame instead, so that frames from before
 // the stop do not stay in every later attempt.
@@ -685,7 +799,10 @@ void Estimator::solveOnce(double* solve_ms, int* num_features, WeightRound* roun
   round->final_cost = summary.final_cost;
   if (config_.estimate_td) td_ = td_block_[0];
   last_imu_noise_step_ = 1.0;
-  if (round->round == 0 && initialized_ && (refine_init || solves_since_init_ % kImuNoiseUpdateEvery == 0))
+  // Without features (at rest after an initialization from rest) nothing
+  // tells the IMU's noise from the states'.
+  if (round->round == 0 && initialized_ && !inverse_depths.empty() &&
+      (refine_init || solves_since_init_ % kImuNoiseUpdateEvery == 0))
     updateImuNoiseScale(problem, imu_blocks, inverse_depths, refine_init);
   gaugeFix(p0, q0);
 }

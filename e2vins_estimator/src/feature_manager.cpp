@@ -10,6 +10,7 @@ namespace e2vins {
 namespace {
 constexpr double kMinDepth = 0.1;    // m; closer points are triangulation noise
 constexpr double kMaxDepth = 500.0;  // m; farther ones carry no translation info
+constexpr double kMinTriangulationBaseline = 0.01;  // m between the anchor camera and the farthest other view
 }  // namespace
 
 Eigen::Vector3d FeatureManager::atStamp(const FeatureObservation& o) const {
@@ -131,19 +132,23 @@ void FeatureManager::triangulate(const WindowPoses& poses) {
     const Eigen::Matrix3d R_wci = poses.q[i].toRotationMatrix() * poses.R_bc;
     const Eigen::Vector3d t_wci = poses.q[i] * poses.t_bc + poses.p[i];
     rows.clear();
+    double baseline = 0.0;
     for (size_t k = 0; k < f.obs.size(); ++k) {
       const int j = i + static_cast<int>(k);
       const Eigen::Matrix3d R_wbj = poses.q[j].toRotationMatrix();
       const Eigen::Matrix3d R_wcj = R_wbj * poses.R_bc;
       const Eigen::Vector3d t_wcj = poses.q[j] * poses.t_bc + poses.p[j];
       addDltRows(f.obs[k].pt, R_wcj.transpose() * R_wci, R_wcj.transpose() * (t_wci - t_wcj), &rows);
+      baseline = std::max(baseline, (t_wcj - t_wci).norm());
       if (poses.has_cam1 && f.obs[k].has_right) {
         const Eigen::Matrix3d R_wc1 = R_wbj * poses.R_bc1;
         const Eigen::Vector3d t_wc1 = poses.q[j] * poses.t_bc1 + poses.p[j];
+        baseline = std::max(baseline, (t_wc1 - t_wci).norm());
         addDltRows(f.obs[k].pt_right, R_wc1.transpose() * R_wci, R_wc1.transpose() * (t_wci - t_wc1), &rows);
       }
     }
-    if (rows.size() < 4) continue;
+    // Without a baseline (a standstill) the depth would be the noise's.
+    if (rows.size() < 4 || baseline < kMinTriangulationBaseline) continue;
     Eigen::MatrixXd A(rows.size(), 4);
     for (size_t r = 0; r < rows.size(); ++r) A.row(r) = rows[r];
     const Eigen::Vector4d X = Eigen::JacobiSVD<Eigen::MatrixXd>(A, Eigen::ComputeThinV).matrixV().col(3);

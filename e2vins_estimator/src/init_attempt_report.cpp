@@ -25,6 +25,7 @@ std::string describeInitAttempt(const InitAttempt& a) {
   out << head;
   if (a.accepted) {
     out << "accepted";
+    if (!a.message.empty()) out << ": " << a.message;
   } else {
     out << "refused at " << (d.refused_at.empty() ? "?" : d.refused_at) << ": " << a.message;
   }

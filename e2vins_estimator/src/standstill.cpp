@@ -1,6 +1,7 @@
 #include "e2vins/estimator/standstill.h"
 
 #include <algorithm>
+#include <cmath>
 
 namespace e2vins {
 
@@ -16,6 +17,33 @@ bool isStandstill(const ImuPreintegration& interval, const Eigen::Vector3d& gyro
   for (const ImuSample& s : interval.samples()) rate += s.gyr - gyro_bias;
   rate /= static_cast<double>(interval.samples().size());
   return rate.norm() < options.max_gyro_rate;
+}
+
+bool ImuRestCheck::accept(double t, const Eigen::Vector3d& dv_world, double variance) {
+  if (vetoed_) return false;
+  recent_.push_back({t, dv_world, variance});
+  while (!recent_.empty() && recent_.front().t < t - options_.horizon_s) recent_.erase(recent_.begin());
+  Eigen::Vector3d dv = Eigen::Vector3d::Zero();
+  double var = 0.0;
+  for (const Interval& i : recent_) {
+    dv += i.dv;
+    var += i.variance;
+  }
+  vetoed_ = dv.norm() > options_.floor + options_.sigmas * std::sqrt(var);
+  return !vetoed_;
+}
+
+void ImuRestCheck::restart() {
+  recent_.clear();
+  vetoed_ = false;
+}
+
+Eigen::Vector2d rotationalFlow(const Eigen::Vector2d& xy, const Eigen::Vector3d& omega_cam) {
+  // A static point P seen from a turning camera moves as dP/dt = -omega x P;
+  // at depth 1 (depth cancels) x = P_x / P_z gives dx/dt = dP_x - x dP_z.
+  const Eigen::Vector3d P(xy.x(), xy.y(), 1.0);
+  const Eigen::Vector3d dP = -omega_cam.cross(P);
+  return Eigen::Vector2d(dP.x() - xy.x() * dP.z(), dP.y() - xy.y() * dP.z());
 }
 
 bool ZeroVelocityFactor::Evaluate(double const* const* parameters, double* residuals, double** jacobians) const {

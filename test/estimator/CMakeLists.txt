@@ -4,6 +4,7 @@ if(TARGET e2vins_estimator)
   e2vins_add_gtest(test_imu_noise_scale SOURCES test_imu_noise_scale.cpp LIBS e2vins_estimator)
   e2vins_add_gtest(test_track_lifetimes SOURCES test_track_lifetimes.cpp LIBS e2vins_estimator)
   e2vins_add_gtest(test_standstill SOURCES test_standstill.cpp LIBS e2vins_estimator)
+  e2vins_add_gtest(test_rest_initialization SOURCES test_rest_initialization.cpp LIBS e2vins_estimator)
   e2vins_add_gtest(test_marginalization SOURCES test_marginalization.cpp LIBS e2vins_estimator)
   e2vins_add_gtest(test_estimator SOURCES test_estimator.cpp LIBS e2vins_estimator LABELS integration slow)
   e2vins_add_gtest(test_estimator_calibration SOURCES test_estimator_calibration.cpp LIBS e2vins_estimator

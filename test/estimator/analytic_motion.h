@@ -2,6 +2,7 @@
 // Euler angles) with exact velocity, body rates and specific force.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 
 #include <Eigen/Core>
@@ -19,9 +20,25 @@ struct MotionState {
 
 class AnalyticMotion {
  public:
-  explicit AnalyticMotion(double g_norm = 9.81) : g_(0, 0, g_norm) {}
+  // rest_s > 0: the body stands still until rest_s, then starts over a 1 s
+  // ramp (a C1 time warp of the same motion, so velocity, acceleration and
+  // rates stay exact derivatives of the poses).
+  explicit AnalyticMotion(double g_norm = 9.81, double rest_s = 0.0) : g_(0, 0, g_norm), rest_s_(rest_s) {}
 
   MotionState at(double t) const {
+    if (rest_s_ <= 0.0) return unwarped(t);
+    const double ramp = 1.0, x = std::min(std::max((t - rest_s_) / ramp, 0.0), 1.0);
+    const double rate = x * x * (3.0 - 2.0 * x), rate_dot = 6.0 * x * (1.0 - x) / ramp;
+    const double s = t - rest_s_ >= ramp ? ramp / 2.0 + (t - rest_s_ - ramp) : ramp * (x * x * x - x * x * x * x / 2.0);
+    MotionState m = unwarped(s);
+    m.a = m.a * rate * rate + m.v * rate_dot;
+    m.v *= rate;
+    m.omega_b *= rate;
+    return m;
+  }
+
+ private:
+  MotionState unwarped(double t) const {
     MotionState s;
     const Eigen::Vector3d A(2.0, 1.5, 0.5), W(0.9, 1.3, 1.7), P(0.0, 0.5, 1.0);
     for (int k = 0; k < 3; ++k) {
@@ -43,6 +60,7 @@ class AnalyticMotion {
     return s;
   }
 
+ public:
   // Ideal IMU reading (specific force f = R^T (a + g), world z up).
   e2vins::ImuSample imu(double t, const Eigen::Vector3d& ba = Eigen::Vector3d::Zero(),
                         const Eigen::Vector3d& bg = Eigen::Vector3d::Zero()) const {
@@ -58,6 +76,7 @@ class AnalyticMotion {
 
  private:
   Eigen::Vector3d g_;
+  double rest_s_ = 0.0;
 };
 
 }  // namespace e2vins_test

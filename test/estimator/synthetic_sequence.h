@@ -32,11 +32,13 @@ struct SequenceSpec {
   unsigned seed = 9;
   double stereo_baseline = 0.0;  // > 0: a cam1 this far along cam0's x axis, observations of both
   int bad_match_every = 0;       // > 0: every n-th cam1 observation is a wrong match 15 px off
+  double rest_s = 0.0;           // > 0: the body stands still until then (see AnalyticMotion)
 };
 
 class SyntheticSequence {
  public:
-  explicit SyntheticSequence(const SequenceSpec& spec = {}) : spec_(spec), rng_(spec.seed) {
+  explicit SyntheticSequence(const SequenceSpec& spec = {})
+      : spec_(spec), motion_(9.81, spec.rest_s), rng_(spec.seed) {
     R_bc_ << 0, 0, 1, -1, 0, 0, 0, -1, 0;
     e2vins::PinholeCamera::Params cam;
     cam.width = 752;

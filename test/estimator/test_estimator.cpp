@@ -483,3 +483,47 @@ TEST(FeatureManager, RollingShutterObservationsMoveToTheStamp) {
   features.setRollingShutter(0.0, 480);
   EXPECT_NEAR((features.atStamp(top) - Eigen::Vector3d(0.1, -0.2, 1.0)).norm(), 0.0, 1e-12);
 }
+
+// A camera that stands still for 2 s initializes from the IMU at rest (no
+// parallax there), holds its pose through the rest, and gets the metric
+// scale from the IMU once it moves.
+TEST(Estimator, InitializesAtRestAndTakesTheScaleFromTheFirstMotion) {
+  SequenceSpec spec;
+  spec.rest_s = 2.0;
+  SyntheticSequence seq(spec);
+  Estimator est(seq.config(), deterministic());
+  const RunOutput out = run(seq, est, 14.0);
+  for (const auto& r : out.resets) ADD_FAILURE() << "reset: " << r;
+  ASSERT_GE(out.init_time, 0.0) << "never initialized";
+  EXPECT_LE(out.init_time, 1.25);  // the first frame after 1 s at rest (10 Hz frames)
+  bool from_rest = false;
+  for (const auto& r : out.results)
+    if (r.init_attempt.accepted) from_rest = r.init_attempt.message.find("at rest") != std::string::npos;
+  EXPECT_TRUE(from_rest);
+  // Still while at rest.
+  for (size_t k = 0; k < out.results.size(); ++k) {
+    const EstimatorResult& r = out.results[k];
+    if (r.pose_valid && r.t < spec.rest_s) {
+      EXPECT_LT((r.pose.p - out.est_p.front()).norm(), 0.01) << "t " << r.t;
+    }
+  }
+  // Scale: the estimated path length against the truth over the motion.
+  double est_path = 0.0;
+  for (size_t k = 1; k < out.est_p.size(); ++k) est_path += (out.est_p[k] - out.est_p[k - 1]).norm();
+  std::printf("init at %.2f s, path %.2f m (truth %.2f m), ATE %.4f m\n", out.init_time, est_path, out.path_length,
+              e2vins_test::alignedRmse(out.est_p, out.gt_p));
+  EXPECT_NEAR(est_path / out.path_length, 1.0, 0.03);
+  EXPECT_LT(e2vins_test::alignedRmse(out.est_p, out.gt_p), 0.01 * out.path_length);
+  EXPECT_LT((est.latestGyroBias() - seq.spec().bg).norm(), 0.003);
+}
+
+TEST(Estimator, RestInitializationCanBeSwitchedOff) {
+  SequenceSpec spec;
+  spec.rest_s = 2.0;
+  SyntheticSequence seq(spec);
+  seq.config().init_from_rest = false;
+  Estimator est(seq.config(), deterministic());
+  const RunOutput out = run(seq, est, 5.0);
+  ASSERT_GE(out.init_time, 0.0) << "never initialized";
+  EXPECT_GT(out.init_time, spec.rest_s);  // structure from motion needs the motion
+}

@@ -3,6 +3,8 @@
 
 #include <random>
 
+#include <Eigen/Geometry>
+
 #include "e2vins/estimator/standstill.h"
 
 namespace e2vins {
@@ -62,6 +64,47 @@ TEST(Standstill, ZeroVelocityFactorResidualAndJacobian) {
     factor.Evaluate(pp, rp, nullptr);
     factor.Evaluate(pm, rm, nullptr);
     for (int i = 0; i < 3; ++i) EXPECT_NEAR(J[i * 9 + j], (rp[i] - rm[i]) / 2e-6, 1e-6) << i << "," << j;
+  }
+}
+
+// At rest the integrated velocity stays in the noise for as long as the
+// standstill lasts; pulling away at 0.5 m/s^2 is caught within 0.4 s and
+// stays caught until the tracks report motion.
+TEST(Standstill, ImuRestCheckCatchesASlowStartAndForgetsOldIntervals) {
+  std::mt19937 rng(3);
+  const double sigma = 0.013;  // m/s per 0.1 s interval (0.57 m/s^2 per 200 Hz sample)
+  std::normal_distribution<double> noise(0.0, sigma);
+  ImuRestCheck check;
+  for (int k = 0; k < 100; ++k) {  // 10 s at rest with a 0.03 m/s^2 bias error
+    const Eigen::Vector3d dv = Eigen::Vector3d(0.003 + noise(rng), noise(rng), noise(rng));
+    ASSERT_TRUE(check.accept(0.1 * k, dv, sigma * sigma)) << "at rest, interval " << k;
+  }
+  int caught_after = -1;
+  for (int k = 0; k < 10 && caught_after < 0; ++k) {
+    const Eigen::Vector3d dv = Eigen::Vector3d(0.05 + noise(rng), noise(rng), noise(rng));
+    if (!check.accept(10.0 + 0.1 * k, dv, sigma * sigma)) caught_after = k + 1;
+  }
+  ASSERT_GT(caught_after, 0);
+  EXPECT_LE(caught_after, 4);
+  EXPECT_FALSE(check.accept(11.0, Eigen::Vector3d::Zero(), sigma * sigma));  // latched
+  check.restart();
+  EXPECT_TRUE(check.accept(11.1, Eigen::Vector3d::Zero(), sigma * sigma));
+}
+
+// A point at any depth seen from a camera turning at omega moves as the
+// finite difference of its projection says.
+TEST(Standstill, RotationalFlowMatchesTheProjectionOfATurningCamera) {
+  const Eigen::Vector3d omega(0.3, -0.5, 0.8);
+  for (const Eigen::Vector3d& P0 : {Eigen::Vector3d(0.4, -0.2, 3.0), Eigen::Vector3d(-1.5, 2.0, 40.0)}) {
+    auto project = [&](double t) {
+      const Eigen::Matrix3d R = Eigen::AngleAxisd(omega.norm() * t, omega.normalized()).toRotationMatrix();
+      const Eigen::Vector3d P = R.transpose() * P0;  // the camera turned by R
+      return Eigen::Vector2d(P.x() / P.z(), P.y() / P.z());
+    };
+    const double h = 1e-6;
+    const Eigen::Vector2d numeric = (project(h) - project(-h)) / (2 * h);
+    const Eigen::Vector2d analytic = rotationalFlow(project(0.0), omega);
+    EXPECT_NEAR((numeric - analytic).norm(), 0.0, 1e-7) << numeric.transpose() << " vs " << analytic.transpose();
   }
 }
 

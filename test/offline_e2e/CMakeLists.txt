@@ -2,3 +2,8 @@
 add_test(NAME offline_e2e_ate
          COMMAND /bin/bash ${CMAKE_CURRENT_SOURCE_DIR}/run_offline_e2e.sh ${PROJECT_SOURCE_DIR} ${CATKIN_DEVEL_PREFIX})
 set_tests_properties(offline_e2e_ate PROPERTIES LABELS "integration;slow")
+
+# Initialization at a junction that the motion before the stop could not give.
+add_test(NAME offline_junction_init
+         COMMAND /bin/bash ${CMAKE_CURRENT_SOURCE_DIR}/run_junction_init.sh ${PROJECT_SOURCE_DIR} ${CATKIN_DEVEL_PREFIX})
+set_tests_properties(offline_junction_init PROPERTIES LABELS "integration;slow")

@@ -72,6 +72,10 @@ struct Config {
   // init_motion_check): 0 never, 1 in dynamicity modes residual and events
   // (mode off stays plain VINS for the ablation), 2 in every mode.
   int init_motion_check = 1;
+  // Initialize from a standstill (gravity and gyroscope bias from the IMU at
+  // rest, zero velocity; the scale comes when the camera moves) besides the
+  // structure-from-motion initialization (e2vins key init_from_rest).
+  bool init_from_rest = true;
 
   // optimization
   double max_solver_time = 0.04;   // s

@@ -31,6 +31,7 @@
 #include "e2vins/estimator/imu_preintegration.h"
 #include "e2vins/estimator/initialization.h"
 #include "e2vins/estimator/marginalization.h"
+#include "e2vins/estimator/standstill.h"
 
 namespace e2vins {
 
@@ -152,6 +153,10 @@ class Estimator {
   bool tryInitialize(InitAttempt* attempt);
   // Undoes an initialization its first solve contradicts; the window's
   // frames stay for the next attempt.
+  // The oldest window frame from which the tracks stood still for
+  // RestInitOptions::min_rest_s, or -1.
+  int restStartSlot() const;
+  bool tryInitializeFromRest(int first, InitAttempt* attempt);
   void refuseInitialization();
   void slideBeforeInitialization(bool keyframe);
   void optimize(EstimatorResult* result);
@@ -197,6 +202,7 @@ class Estimator {
   double extrinsic1_[7];  // cam1 (stereo); a copy of cam0's in mono
   double td_block_[1];
   double td_ = 0.0;
+  ImuRestCheck imu_rest_check_;
   Eigen::Vector3d gravity_;
   Eigen::Vector3d init_gyro_bias_ = Eigen::Vector3d::Zero();  // centre of the bias prior
   bool initialized_ = false;
