@@ -9,10 +9,16 @@
 // propagation of the latest state at IMU rate.
 //
 // Not thread-safe: one owner feeds it in timestamp order.
+//
+// The implementation, one job per file: estimator.cpp (frame intake and the
+// per-frame sequence), estimator_initialization.cpp, estimator_residuals.cpp
+// (the window problem), estimator_solve.cpp, estimator_slide.cpp
+// (marginalization), estimator_failure.cpp (failure detection, outliers),
+// estimator_outputs.cpp; the state lives in SlidingWindow, ImuBuffer and
+// PropagatedState.
 #pragma once
 
 #include <cstdint>
-#include <deque>
 #include <functional>
 #include <map>
 #include <memory>
@@ -27,10 +33,13 @@
 #include "e2vins/common/config.h"
 #include "e2vins/common/types.h"
 #include "e2vins/estimator/feature_manager.h"
+#include "e2vins/estimator/imu_buffer.h"
 #include "e2vins/estimator/imu_noise_scale.h"
 #include "e2vins/estimator/imu_preintegration.h"
 #include "e2vins/estimator/initialization.h"
 #include "e2vins/estimator/marginalization.h"
+#include "e2vins/estimator/propagated_state.h"
+#include "e2vins/estimator/sliding_window.h"
 
 namespace e2vins {
 
@@ -99,7 +108,11 @@ using WeightRoundFn =
 using WeightUpdateFn = std::function<bool(const std::map<int64_t, double>& residual_costs,
                                           std::map<int64_t, FeatureWeightState>* weights)>;
 
-struct VisualBlocks;  // estimator.cpp
+// window_residuals.h
+struct VisualBlocks;
+struct FactorStore;
+struct WindowResiduals;
+enum class ResidualScope;
 
 // Why the estimator cannot run a config that loads (empty if it can).
 std::string unsupportedConfigReason(const Config& config);
@@ -125,9 +138,9 @@ class Estimator {
   bool initialized() const { return initialized_; }
   // Latest IMU-propagated state (valid once initialized).
   TimedPose latestPose() const;
-  Eigen::Vector3d latestVelocity() const { return latest_v_; }
-  Eigen::Vector3d latestAccBias() const { return latest_ba_; }
-  Eigen::Vector3d latestGyroBias() const { return latest_bg_; }
+  Eigen::Vector3d latestVelocity() const { return latest_.velocity(); }
+  Eigen::Vector3d latestAccBias() const { return latest_.accBias(); }
+  Eigen::Vector3d latestGyroBias() const { return latest_.gyroBias(); }
   // Window frames 0..frame_count (body in world).
   std::vector<TimedPose> windowPoses() const;
   // Triangulated landmarks of the window in the world frame, by feature id.
@@ -135,7 +148,7 @@ class Estimator {
   Eigen::Vector3d gravity() const { return gravity_; }
   Eigen::Matrix4d bodyTCam() const;
   double td() const { return td_; }
-  uint64_t droppedImu() const { return dropped_imu_; }
+  uint64_t droppedImu() const { return imu_.dropped(); }
   // Resets to the uninitialized state after a failure. Keeps the IMU that
   // already arrived (it belongs to the coming frames) and the calibration.
   void reset();
@@ -145,21 +158,42 @@ class Estimator {
   void restart();
 
  private:
-  struct Slot;
   int windowSize() const { return config_.window_size; }
-  bool buildPreintegration(double t, std::shared_ptr<ImuPreintegration>* pre);
-  ImuSample interpolateImu(double t) const;
+  double focalLength() const;
+  void loadCalibrationFromConfig();
+  // Adds the frame at time t (frame.t + td) to the window: IMU interval,
+  // predicted state, tracks, standstill flag. Returns the keyframe decision.
+  bool appendFrame(const FeatureFrame& frame, double t, EstimatorResult* result);
+
+  // Initialization driver (estimator_initialization.cpp).
+  // Before initialization: keeps the window's frames apart and tries to
+  // initialize once it is full; true when the window is initialized now.
+  bool advanceInitialization(const FeatureFrame& frame, bool keyframe, EstimatorResult* result);
   bool tryInitialize(InitAttempt* attempt);
   // Undoes an initialization its first solve contradicts; the window's
   // frames stay for the next attempt.
   void refuseInitialization();
   void slideBeforeInitialization(bool keyframe);
+
+  // Problem building (estimator_residuals.cpp).
+  VisualBlocks visualBlocks(bool with_td);
+  // The one list of residual blocks every solve and every marginalization
+  // of the oldest frame uses.
+  WindowResiduals windowResiduals(ResidualScope scope, FactorStore* store);
+  // Re-integrates the IMU intervals whose bias estimate moved too far from
+  // their linearization point.
+  void relinearizeImu();
+
+  // Solving (estimator_solve.cpp).
   void optimize(EstimatorResult* result);
   // settling_imu_noise: a repeat of the first solve that only corrects the IMU noise.
   void solveOnce(double* solve_ms, int* num_features, WeightRound* round, bool settling_imu_noise = false);
-  void propagateLatest(const ImuSample& sample);
-  double focalLength() const;
+  void updateImuNoiseScale(ceres::Problem& problem, const std::vector<ceres::ResidualBlockId>& imu_blocks,
+                           const std::vector<double*>& inverse_depths, bool first_solve);
+  void gaugeFix(const Eigen::Vector3d& p0, const Eigen::Quaterniond& q0);
   void visualCosts(WeightRound* round);
+
+  // Failure detection and outliers (estimator_failure.cpp).
   // Mean reprojection error (px) of every feature in the solve, at the
   // solved states, by id (negative: could not be evaluated). One computation
   // per solve serves the failure check, the noise estimate and the outliers.
@@ -169,17 +203,17 @@ class Estimator {
   void updateReprojectionNoise(const std::map<int64_t, double>& errors_px);
   void removeReprojectionOutliers(const std::map<int64_t, double>& errors_px);
   void removeStereoMismatches();
+
+  // Sliding and marginalization (estimator_slide.cpp).
   void slideWindow(bool marginalize_oldest);
-  void shiftSlots(int from);
+  void marginalizeOldest();
+  void marginalizeSecondNewest();
   void dropSecondNewest();
+  void forgetWeightsOfLostFeatures();
   WindowPoses windowPosesForFeatures() const;
-  VisualBlocks visualBlocks(bool with_td);
+
+  // Outputs (estimator_outputs.cpp).
   void updateLatestState();
-  void gaugeFix(const Eigen::Vector3d& p0, const Eigen::Quaterniond& q0);
-  void updateImuNoiseScale(ceres::Problem& problem, const std::vector<ceres::ResidualBlockId>& imu_blocks,
-                           const std::vector<double*>& inverse_depths, bool first_solve);
-  void loadCalibrationFromConfig();
-  void clearLatestState();
 
   Config config_;
   EstimatorOptions options_;
@@ -190,12 +224,10 @@ class Estimator {
   std::unique_ptr<ceres::LossFunction> robust_loss_;
   WeightRoundFn weight_update_;
 
-  // Window state: slots 0..frame_count_ are filled.
-  std::vector<Slot> slots_;
-  int frame_count_ = -1;
+  SlidingWindow window_;
   double extrinsic_[7];
   double extrinsic1_[7];  // cam1 (stereo); a copy of cam0's in mono
-  double td_block_[1];
+  double td_block_[1];    // the solver's copy of td_
   double td_ = 0.0;
   Eigen::Vector3d gravity_;
   Eigen::Vector3d init_gyro_bias_ = Eigen::Vector3d::Zero();  // centre of the bias prior
@@ -211,19 +243,8 @@ class Estimator {
   std::map<int64_t, FeatureWeightState> weights_;
   std::shared_ptr<MarginalizationPrior> prior_;  // blocks remapped to current slots
 
-  // IMU handling.
-  std::deque<ImuSample> imu_;
-  ImuSample boundary_;      // interpolated sample at the newest frame time
-  bool have_boundary_ = false;
-  uint64_t dropped_imu_ = 0;
-  double last_imu_t_ = -1e300;
-
-  // Latest propagated state.
-  double latest_t_ = 0.0;
-  Eigen::Vector3d latest_p_, latest_v_, latest_ba_, latest_bg_;
-  Eigen::Quaterniond latest_q_;
-  ImuSample latest_imu_;
-  bool latest_valid_ = false;
+  ImuBuffer imu_;
+  PropagatedState latest_;
 
   // For failure detection: newest pose before the solve.
   Eigen::Vector3d pre_solve_p_;

@@ -1,0 +1,134 @@
+// The estimator's initialization driver: collects the window, runs the
+// visual-inertial initialization on it and writes its states into the
+// window, or keeps the frames for the next attempt.
+#include <string>
+#include <vector>
+
+#include "e2vins/estimator/estimator.h"
+
+namespace e2vins {
+namespace {
+
+// Before initialization the window keeps frames at least this far apart
+// (s): a longer window makes the metric scale and gravity observable from
+// forward driving, whose accelerations are small over one second.
+constexpr double kInitFrameSpacing = 0.2;
+// Longest window (s) an initialization attempt uses.
+constexpr double kMaxInitWindowSpan = 4.0;
+
+}  // namespace
+
+bool Estimator::advanceInitialization(const FeatureFrame& frame, bool keyframe, EstimatorResult* res) {
+  const int newest = window_.newest();
+  if (newest >= 2 && window_.time(newest) - window_.time(newest - 2) <= kInitFrameSpacing + 1e-6) {
+    dropSecondNewest();
+    return false;
+  }
+  if (newest < windowSize()) return false;
+  res->init_attempted = true;
+  res->init_attempt.t = frame.t;
+  if (!tryInitialize(&res->init_attempt)) {
+    res->init_message = res->init_attempt.message;
+    slideBeforeInitialization(keyframe);
+    return false;
+  }
+  initialized_ = true;
+  return true;
+}
+
+// The parallax threshold keeps InitOptions' VINS meaning (pixels at a
+// virtual focal of 460, the same angle on every sensor); the SfM outlier
+// gate is in the real camera's pixels, where its noise is.
+InitOptions Estimator::initOptions() const {
+  InitOptions options;
+  options.max_reprojection_error = 3.0 / focalLength();
+  options.g_norm = config_.g_norm;
+  return options;
+}
+
+bool Estimator::tryInitialize(InitAttempt* attempt) {
+  std::string* message = &attempt->message;
+  std::vector<InitFrame> frames(window_.newest() + 1);
+  for (int k = 0; k <= window_.newest(); ++k) {
+    frames[k].t = window_.time(k);
+    frames[k].preintegration = window_.preintegration(k);
+  }
+  // The window must not initialize on moving objects (DESIGN.md §3): with
+  // events, features whose dynamicity is above the mask threshold sit out,
+  // if that dynamicity came from fully compensated maps.
+  const bool use_events = config_.dynamicity_mode == DynamicityMode::kEvents && dynamicity_may_veto_;
+  for (const auto& kv : features_.tracks()) {
+    const FeatureTrack& f = kv.second;
+    if (use_events && f.obs.back().dynamicity > config_.dyn_mask_thresh) {
+      ++attempt->tracks_left_out_dynamic;
+      continue;
+    }
+    for (size_t k = 0; k < f.obs.size(); ++k)
+      frames[f.start_frame + k].features[f.id] = f.obs[k].pt.head<2>();
+  }
+  const WindowPoses ex = windowPosesForFeatures();
+  const InitOptions options = initOptions();
+  InitResult result;
+  const bool ok = initializeMonocularVio(frames, ex.R_bc, ex.t_bc, options, &result, message);
+  attempt->diagnostics = result.diagnostics;
+  if (!ok) return false;
+  const size_t states = frames.size() - static_cast<size_t>(result.first_frame);
+  if (result.first_frame < 0 || result.q_wb.size() != states || result.p_wb.size() != states ||
+      result.v_wb.size() != states) {
+    *message = "initialization returned a wrong number of states";
+    return false;
+  }
+  // The oldest frames the initialization could not use leave the window.
+  for (int k = 0; k < result.first_frame; ++k) {
+    features_.removeOldestNoDepth();
+    window_.remove(0);
+  }
+  if (result.first_frame > 0) {
+    window_.setPreintegration(0, nullptr);
+    forgetWeightsOfLostFeatures();
+  }
+  gravity_ = result.gravity;
+  init_gyro_bias_ = result.gyro_bias;
+  for (int k = 0; k <= window_.newest(); ++k) {
+    window_.setPose(k, result.p_wb[k], result.q_wb[k]);
+    window_.setVelocity(k, result.v_wb[k]);
+    window_.setBiases(k, Eigen::Vector3d::Zero(), result.gyro_bias);
+    if (window_.preintegration(k)) window_.preintegration(k)->repropagate(Eigen::Vector3d::Zero(), result.gyro_bias);
+  }
+  // Depths from the SfM landmarks where available, triangulation otherwise.
+  const WindowPoses poses = windowPosesForFeatures();
+  for (auto& kv : features_.tracks()) {
+    FeatureTrack& f = kv.second;
+    f.inv_depth = -1.0;
+    auto lm = result.landmarks.find(f.id);
+    if (lm == result.landmarks.end()) continue;
+    const int i = f.start_frame;
+    const Eigen::Vector3d P_b = poses.q[i].conjugate() * (lm->second - poses.p[i]);
+    const Eigen::Vector3d P_c = poses.R_bc.transpose() * (P_b - poses.t_bc);
+    if (P_c.z() > 0.1) f.inv_depth = 1.0 / P_c.z();
+  }
+  features_.triangulate(poses);
+  attempt->accepted = true;
+  return true;
+}
+
+// A window that grew long through a standstill (no keyframes: the second
+// newest goes) sheds its oldest frame instead, so that frames from before
+// the stop do not stay in every later attempt.
+void Estimator::slideBeforeInitialization(bool keyframe) {
+  slideWindow(keyframe || window_.time(window_.newest()) - window_.time(0) > kMaxInitWindowSpan);
+}
+
+void Estimator::refuseInitialization() {
+  initialized_ = false;
+  solves_since_init_ = 0;
+  reprojection_noise_px_ = -1.0;
+  prior_.reset();
+  gravity_ = Eigen::Vector3d(0, 0, config_.g_norm);
+  init_gyro_bias_.setZero();
+  for (auto& kv : features_.tracks()) kv.second.inv_depth = -1.0;
+  for (auto& kv : weights_) kv.second = FeatureWeightState{1.0, kv.second.dynamicity, 0};
+  latest_.invalidate();
+}
+
+}  // namespace e2vins
