@@ -206,9 +206,12 @@ class Estimator {
 
   // Sliding and marginalization (estimator_slide.cpp).
   void slideWindow(bool marginalize_oldest);
+  // Folds the oldest frame's states and the depths anchored there into the prior.
   void marginalizeOldest();
+  // Takes the second newest frame's states out of the prior before it is dropped.
   void marginalizeSecondNewest();
   void dropSecondNewest();
+  // Erases the weights of features no longer tracked in the window.
   void forgetWeightsOfLostFeatures();
   WindowPoses windowPosesForFeatures() const;
 
