@@ -144,6 +144,7 @@ bool Estimator::appendFrame(const FeatureFrame& frame, double t, EstimatorResult
       at_rest = imu_rest_check_.accept(t, dv, variance);
     }
     window_.setAtRest(slot, at_rest);
+    window_.setTracksStill(slot, tracks_still);
   }
   res->at_rest = window_.atRest(slot);
   for (const auto& kv : features_.tracks()) {
