@@ -28,8 +28,12 @@ find_package(Ceres REQUIRED)
 
 catkin_package()
 
-# Libraries under common/, feature_tracker/, event_frontend/, e2vins_estimator/, simulator/
-# are ROS-free; only targets built from a nodes/ folder or tools/ link ROS.
+# Libraries under common/, feature_tracker/, event_frontend/, e2vins_estimator/, system/,
+# simulator/ are ROS-free; only targets built from a nodes/ (or app/) folder or
+# tools/ link ROS. Layers, each linking only those below it: common; the two
+# front ends and the estimator (each on common alone); system (the pipeline
+# joining them); simulator and tools on top. common/nodes holds the ROS
+# message adapters every node shares.
 set(E2VINS_ROS_INCLUDE_DIRS ${catkin_INCLUDE_DIRS} ${PROJECT_SOURCE_DIR}/common/nodes)
 set(E2VINS_ROS_LIBRARIES ${catkin_LIBRARIES})
 
@@ -37,6 +41,7 @@ add_subdirectory(common)
 add_subdirectory(event_frontend)
 add_subdirectory(feature_tracker)
 add_subdirectory(e2vins_estimator)
+add_subdirectory(system)
 add_subdirectory(simulator)
 add_subdirectory(tools)
 

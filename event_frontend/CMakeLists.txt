@@ -10,4 +10,10 @@ if(E2VINS_event_frontend_SOURCES)
   add_executable(event_frontend_node nodes/event_frontend_node.cpp)
   target_include_directories(event_frontend_node SYSTEM PRIVATE ${E2VINS_ROS_INCLUDE_DIRS})
   target_link_libraries(event_frontend_node e2vins_event_frontend ${E2VINS_ROS_LIBRARIES})
+
+  add_executable(frames_to_events_node nodes/frames_to_events_node.cpp)
+  target_include_directories(frames_to_events_node SYSTEM PRIVATE ${E2VINS_ROS_INCLUDE_DIRS})
+  target_link_libraries(frames_to_events_node e2vins_event_frontend ${E2VINS_ROS_LIBRARIES})
+  set_target_properties(frames_to_events_node PROPERTIES
+    RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
 endif()

@@ -5,8 +5,7 @@ if(E2VINS_feature_tracker_SOURCES)
   target_link_libraries(e2vins_feature_tracker PUBLIC e2vins_common)
 endif()
 
-# ROS adapters. nodes/ is also an include dir for the header-only feature
-# message conversion (feature_msg.h) that the estimator node reuses.
+# ROS adapter; the message conversions it shares with the other nodes are in common/nodes.
 add_executable(feature_tracker_node nodes/feature_tracker_node.cpp)
 target_include_directories(feature_tracker_node SYSTEM PRIVATE ${E2VINS_ROS_INCLUDE_DIRS})
 target_link_libraries(feature_tracker_node e2vins_feature_tracker ${E2VINS_ROS_LIBRARIES})

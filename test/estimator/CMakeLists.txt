@@ -2,13 +2,11 @@ if(TARGET e2vins_estimator)
   e2vins_add_gtest(test_imu_preintegration SOURCES test_imu_preintegration.cpp LIBS e2vins_estimator)
   e2vins_add_gtest(test_estimator_factors SOURCES test_factors.cpp LIBS e2vins_estimator)
   e2vins_add_gtest(test_imu_noise_scale SOURCES test_imu_noise_scale.cpp LIBS e2vins_estimator)
-  e2vins_add_gtest(test_track_lifetimes SOURCES test_track_lifetimes.cpp LIBS e2vins_estimator)
   e2vins_add_gtest(test_standstill SOURCES test_standstill.cpp LIBS e2vins_estimator)
   e2vins_add_gtest(test_marginalization SOURCES test_marginalization.cpp LIBS e2vins_estimator)
   e2vins_add_gtest(test_estimator SOURCES test_estimator.cpp LIBS e2vins_estimator LABELS integration slow)
   e2vins_add_gtest(test_estimator_calibration SOURCES test_estimator_calibration.cpp LIBS e2vins_estimator
                    LABELS integration slow)
-  e2vins_add_gtest(test_back_end_overlap SOURCES test_back_end_overlap.cpp LIBS e2vins_estimator)
 
   # bench: bench_estimator
   add_executable(bench_estimator bench_estimator.cpp)

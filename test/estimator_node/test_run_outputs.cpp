@@ -12,7 +12,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include "e2vins/estimator/pipeline_outputs.h"
+#include "e2vins/system/pipeline_outputs.h"
 
 namespace e2vins {
 namespace {

@@ -18,7 +18,6 @@ e2vins_add_gtest(test_publish_gate
 e2vins_add_gtest(test_feature_msg
   SOURCES test_feature_msg.cpp
   LIBS e2vins_common ${E2VINS_ROS_LIBRARIES})
-target_include_directories(test_feature_msg PRIVATE ${PROJECT_SOURCE_DIR}/feature_tracker/nodes)
 target_include_directories(test_feature_msg SYSTEM PRIVATE ${E2VINS_ROS_INCLUDE_DIRS})
 
 # bench: bench_feature_tracker
@@ -34,7 +33,7 @@ e2vins_add_gtest(test_stereo_image_buffer
   LIBS e2vins_feature_tracker)
 e2vins_add_gtest(test_stereo_pipeline
   SOURCES test_stereo_pipeline.cpp
-  LIBS e2vins_estimator)
+  LIBS e2vins_system)
 
 e2vins_add_gtest(test_ego_motion_check
   SOURCES test_ego_motion_check.cpp

@@ -9,7 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "e2vins/common/config.h"
-#include "e2vins/estimator/pipeline.h"
+#include "e2vins/system/pipeline.h"
 #include "test_cameras.h"
 #include "tracker_test_util.h"
 

@@ -26,7 +26,7 @@ if(TARGET e2vins_offline AND TARGET e2vins_sim AND TARGET feature_tracker_node A
 endif()
 
 # Pipeline counters fed directly, no bag, no ROS.
-e2vins_add_gtest(test_pipeline_faults SOURCES test_pipeline_faults.cpp LIBS e2vins_estimator)
+e2vins_add_gtest(test_pipeline_faults SOURCES test_pipeline_faults.cpp LIBS e2vins_system)
 
 # A looped bag played into the tracker and event front-end nodes.
 if(TARGET feature_tracker_node AND TARGET event_frontend_node AND TARGET e2vins_sim)

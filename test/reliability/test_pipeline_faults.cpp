@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "e2vins/common/config.h"
-#include "e2vins/estimator/pipeline.h"
+#include "e2vins/system/pipeline.h"
 
 namespace e2vins {
 namespace {

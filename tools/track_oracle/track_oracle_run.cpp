@@ -2,8 +2,8 @@
 
 
 #include "e2vins/common/config.h"
-#include "e2vins/estimator/pipeline.h"
-#include "e2vins/estimator/pipeline_outputs.h"
+#include "e2vins/system/pipeline.h"
+#include "e2vins/system/pipeline_outputs.h"
 #include "e2vins/feature_tracker/feature_tracker.h"
 #include "e2vins/feature_tracker/grayscale.h"
 #include "e2vins/sim/outputs.h"

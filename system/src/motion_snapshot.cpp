@@ -1,4 +1,4 @@
-#include "e2vins/estimator/motion_snapshot.h"
+#include "e2vins/system/motion_snapshot.h"
 
 #include <algorithm>
 #include <cmath>

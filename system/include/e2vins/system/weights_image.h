@@ -6,7 +6,7 @@
 
 #include <opencv2/core.hpp>
 
-#include "e2vins/estimator/pipeline_outputs.h"
+#include "e2vins/system/pipeline_outputs.h"
 
 namespace e2vins {
 

@@ -1,4 +1,4 @@
-#include "e2vins/estimator/weights_image.h"
+#include "e2vins/system/weights_image.h"
 
 #include <algorithm>
 

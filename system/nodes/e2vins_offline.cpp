@@ -24,7 +24,7 @@
 
 #include "e2vins/common/config.h"
 #include "e2vins/estimator/estimator.h"
-#include "e2vins/estimator/pipeline.h"
+#include "e2vins/system/pipeline.h"
 #include "e2vins/event_frontend/event_codec.h"
 #include "e2vins/event_frontend/event_text_reader.h"
 #include "e2vins/feature_tracker/grayscale.h"

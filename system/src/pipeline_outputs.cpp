@@ -1,4 +1,4 @@
-#include "e2vins/estimator/pipeline_outputs.h"
+#include "e2vins/system/pipeline_outputs.h"
 
 #include <sys/stat.h>
 

@@ -1,4 +1,4 @@
-#include "e2vins/estimator/serial_worker.h"
+#include "e2vins/system/serial_worker.h"
 
 #include <utility>
 

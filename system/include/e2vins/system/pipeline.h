@@ -18,10 +18,10 @@
 #include "e2vins/common/input_checks.h"
 #include "e2vins/common/types.h"
 #include "e2vins/event_frontend/gyro_history.h"
-#include "e2vins/estimator/motion_snapshot.h"
-#include "e2vins/estimator/pipeline_outputs.h"
-#include "e2vins/estimator/track_lifetimes.h"
-#include "e2vins/estimator/serial_worker.h"
+#include "e2vins/system/motion_snapshot.h"
+#include "e2vins/system/pipeline_outputs.h"
+#include "e2vins/system/track_lifetimes.h"
+#include "e2vins/system/serial_worker.h"
 
 namespace e2vins {
 

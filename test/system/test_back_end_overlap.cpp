@@ -12,8 +12,8 @@
 #include <vector>
 
 #include "e2vins/common/camera_model.h"
-#include "e2vins/estimator/motion_snapshot.h"
-#include "e2vins/estimator/serial_worker.h"
+#include "e2vins/system/motion_snapshot.h"
+#include "e2vins/system/serial_worker.h"
 #include "test_cameras.h"
 
 namespace e2vins {

@@ -1,4 +1,4 @@
-#include "e2vins/estimator/pipeline.h"
+#include "e2vins/system/pipeline.h"
 
 #include <algorithm>
 #include <chrono>

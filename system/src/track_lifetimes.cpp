@@ -1,4 +1,4 @@
-#include "e2vins/estimator/track_lifetimes.h"
+#include "e2vins/system/track_lifetimes.h"
 
 #include <algorithm>
 

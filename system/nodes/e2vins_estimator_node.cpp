@@ -30,9 +30,9 @@
 #include "e2vins/common/config.h"
 #include "node_config.h"
 #include "e2vins/estimator/estimator.h"
-#include "e2vins/estimator/pipeline.h"
+#include "e2vins/system/pipeline.h"
 #include "e2vins/feature_tracker/grayscale.h"
-#include "e2vins/estimator/weights_image.h"
+#include "e2vins/system/weights_image.h"
 
 namespace e2vins {
 namespace {

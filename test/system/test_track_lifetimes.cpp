@@ -1,7 +1,7 @@
 // Track lifetimes counted from the ids of consecutive published frames.
 #include <gtest/gtest.h>
 
-#include "e2vins/estimator/track_lifetimes.h"
+#include "e2vins/system/track_lifetimes.h"
 
 using e2vins::FeatureFrame;
 using e2vins::TrackLifetimes;
