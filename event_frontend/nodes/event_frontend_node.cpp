@@ -16,6 +16,7 @@
 #include <topic_tools/shape_shifter.h>
 
 #include "e2vins/common/config.h"
+#include "imu_msg.h"
 #include "node_config.h"
 #include "e2vins/event_frontend/event_codec.h"
 #include "e2vins/event_frontend/event_frontend.h"
@@ -117,10 +118,7 @@ class EventFrontendNode {
   }
 
   void onImu(const sensor_msgs::Imu::ConstPtr& msg) {
-    ImuSample s;
-    s.t = msg->header.stamp.toSec();
-    s.acc << msg->linear_acceleration.x, msg->linear_acceleration.y, msg->linear_acceleration.z;
-    s.gyr << msg->angular_velocity.x, msg->angular_velocity.y, msg->angular_velocity.z;
+    const ImuSample s = imuSampleFromMessage(*msg);
     if (s.t < frontend_.gyro().newestTime() - kTimeJumpBack) restart("IMU time jumped back");
     frontend_.addImu(s);
     processReadyFrames();

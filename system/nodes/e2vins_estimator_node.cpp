@@ -26,6 +26,7 @@
 
 #include "feature_msg.h"
 #include "image_msg_check.h"
+#include "imu_msg.h"
 #include "odometry_msg.h"
 #include "e2vins/common/config.h"
 #include "node_config.h"
@@ -88,10 +89,7 @@ class EstimatorNode {
   }
 
   void onImu(const sensor_msgs::ImuConstPtr& msg) {
-    ImuSample sample;
-    sample.t = msg->header.stamp.toSec();
-    sample.acc = {msg->linear_acceleration.x, msg->linear_acceleration.y, msg->linear_acceleration.z};
-    sample.gyr = {msg->angular_velocity.x, msg->angular_velocity.y, msg->angular_velocity.z};
+    const ImuSample sample = imuSampleFromMessage(*msg);
     pipeline_.addImu(sample);
     last_imu_t_ = std::max(last_imu_t_, sample.t);
     processReady();

@@ -28,6 +28,7 @@
 #include "e2vins/event_frontend/event_codec.h"
 #include "e2vins/event_frontend/event_text_reader.h"
 #include "e2vins/feature_tracker/grayscale.h"
+#include "imu_msg.h"
 
 namespace {
 
@@ -308,11 +309,7 @@ int main(int argc, char** argv) {
         pipeline.countDrop("imu_wrong_type");
         continue;
       }
-      e2vins::ImuSample sample;
-      sample.t = imu->header.stamp.toSec();
-      sample.acc = {imu->linear_acceleration.x, imu->linear_acceleration.y, imu->linear_acceleration.z};
-      sample.gyr = {imu->angular_velocity.x, imu->angular_velocity.y, imu->angular_velocity.z};
-      pipeline.addImu(sample);
+      pipeline.addImu(e2vins::imuSampleFromMessage(*imu));
     } else if (topic == config.image0_topic) {
       const auto image = m.instantiate<sensor_msgs::Image>();
       if (!image) {

@@ -12,10 +12,10 @@
 #include <vector>
 
 #include <Eigen/Geometry>
-#include <Eigen/SVD>
 
 #include "analytic_motion.h"
 #include "e2vins/common/config.h"
+#include "e2vins/common/trajectory_alignment.h"
 #include "e2vins/common/types.h"
 
 namespace e2vins_test {
@@ -171,34 +171,13 @@ class SyntheticSequence {
 
 // RMSE of positions after the best rigid (rotation + translation) alignment.
 inline double alignedRmse(const std::vector<Eigen::Vector3d>& est, const std::vector<Eigen::Vector3d>& gt) {
-  Eigen::Vector3d me = Eigen::Vector3d::Zero(), mg = Eigen::Vector3d::Zero();
-  for (size_t k = 0; k < est.size(); ++k) {
-    me += est[k];
-    mg += gt[k];
-  }
-  me /= est.size();
-  mg /= gt.size();
-  Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
-  for (size_t k = 0; k < est.size(); ++k) C += (gt[k] - mg) * (est[k] - me).transpose();
-  Eigen::JacobiSVD<Eigen::Matrix3d> svd(C, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
-  if ((svd.matrixU() * svd.matrixV().transpose()).determinant() < 0) D(2, 2) = -1;
-  const Eigen::Matrix3d R = svd.matrixU() * D * svd.matrixV().transpose();
-  double sum = 0;
-  for (size_t k = 0; k < est.size(); ++k) sum += (R * (est[k] - me) + mg - gt[k]).squaredNorm();
-  return std::sqrt(sum / est.size());
+  return e2vins::alignedPositionRmse(e2vins::alignPositions(est, gt, e2vins::AlignmentKind::kRigid), est, gt);
 }
 
 // Size of the estimate relative to the truth (1 = metric) by the scale of
 // the best similarity alignment; unlike path lengths, noise does not bias it.
 inline double similarityScale(const std::vector<Eigen::Vector3d>& est, const std::vector<Eigen::Vector3d>& gt) {
-  Eigen::Matrix3Xd src(3, est.size()), dst(3, gt.size());
-  for (size_t k = 0; k < est.size(); ++k) {
-    src.col(k) = est[k];
-    dst.col(k) = gt[k];
-  }
-  const Eigen::Matrix4d T = Eigen::umeyama(src, dst, true);
-  return 1.0 / T.block<3, 1>(0, 0).norm();
+  return 1.0 / e2vins::alignPositions(est, gt, e2vins::AlignmentKind::kSimilarity).scale;
 }
 
 }  // namespace e2vins_test

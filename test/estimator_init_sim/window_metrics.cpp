@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include <Eigen/Geometry>
+#include "e2vins/common/trajectory_alignment.h"
 
 namespace e2vins {
 namespace init_sim {
@@ -12,14 +12,13 @@ WindowScale windowScale(const std::vector<TimedPose>& window, const sim::Traject
   WindowScale out;
   const int n = static_cast<int>(window.size());
   if (n < 3) return out;
-  Eigen::Matrix3Xd est(3, n), ref(3, n);
-  for (int k = 0; k < n; ++k) {
-    est.col(k) = window[k].p;
-    ref.col(k) = truth.at(window[k].t).p;
+  std::vector<Eigen::Vector3d> est, ref;
+  for (const TimedPose& pose : window) {
+    est.push_back(pose.p);
+    ref.push_back(truth.at(pose.t).p);
   }
-  out.span = (ref.col(n - 1) - ref.col(0)).norm();
-  const Eigen::Matrix4d sim3 = Eigen::umeyama(est, ref, true);  // maps est onto the truth
-  out.scale = 1.0 / std::cbrt(sim3.block<3, 3>(0, 0).determinant());
+  out.span = (ref.back() - ref.front()).norm();
+  out.scale = 1.0 / alignPositions(est, ref, AlignmentKind::kSimilarity).scale;  // est onto the truth
   return out;
 }
 

@@ -9,8 +9,7 @@
 #include <filesystem>
 #include <string>
 
-#include <Eigen/Geometry>
-
+#include "e2vins/common/trajectory_alignment.h"
 #include "track_oracle_run.h"
 
 namespace e2vins {
@@ -24,23 +23,10 @@ struct Accuracy {
 };
 
 Accuracy accuracyOf(const TrackOracleResult& r) {
-  const long n = static_cast<long>(r.estimated.size());
-  Eigen::Matrix3Xd est(3, n), truth(3, n);
-  for (long i = 0; i < n; ++i) {
-    est.col(i) = r.estimated[i];
-    truth.col(i) = r.truth[i];
-  }
   Accuracy a;
-  const Eigen::Matrix4d rigid = Eigen::umeyama(est, truth, false);
-  const Eigen::Matrix4d similar = Eigen::umeyama(est, truth, true);
-  a.scale_error = 1.0 / std::cbrt(similar.block<3, 3>(0, 0).determinant()) - 1.0;
-  double sum = 0.0;
-  for (long i = 0; i < n; ++i) {
-    const Eigen::Vector3d aligned = rigid.block<3, 3>(0, 0) * est.col(i) + rigid.block<3, 1>(0, 3);
-    sum += (aligned - truth.col(i)).squaredNorm();
-    if (i > 0) a.path += (truth.col(i) - truth.col(i - 1)).norm();
-  }
-  a.ate = std::sqrt(sum / n);
+  a.ate = alignedPositionRmse(alignPositions(r.estimated, r.truth, AlignmentKind::kRigid), r.estimated, r.truth);
+  a.scale_error = 1.0 / alignPositions(r.estimated, r.truth, AlignmentKind::kSimilarity).scale - 1.0;
+  for (size_t i = 1; i < r.truth.size(); ++i) a.path += (r.truth[i] - r.truth[i - 1]).norm();
   return a;
 }
 

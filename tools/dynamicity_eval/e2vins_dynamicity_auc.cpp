@@ -37,6 +37,7 @@
 #include "e2vins/event_frontend/event_frontend.h"
 #include "e2vins/feature_tracker/feature_tracker.h"
 #include "e2vins/feature_tracker/grayscale.h"
+#include "imu_msg.h"
 #include "mask_auc.h"
 #include "sequence_truth.h"
 
@@ -280,10 +281,7 @@ int run(const Options& options) {
     if (topic == config.imu_topic) {
       const auto imu = m.instantiate<sensor_msgs::Imu>();
       if (!imu) continue;
-      ImuSample sample;
-      sample.t = imu->header.stamp.toSec();
-      sample.acc = {imu->linear_acceleration.x, imu->linear_acceleration.y, imu->linear_acceleration.z};
-      sample.gyr = {imu->angular_velocity.x, imu->angular_velocity.y, imu->angular_velocity.z};
+      const ImuSample sample = imuSampleFromMessage(*imu);
       frontend.addImu(sample);
       last_imu_t = std::max(last_imu_t, sample.t);
     } else if (topic == config.image0_topic) {

@@ -6,26 +6,11 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "e2vins/common/tum_trajectory.h"
+
 namespace e2vins {
 
-PoseTruth::PoseTruth(const std::string& tum_path) {
-  std::ifstream in(tum_path);
-  if (!in) throw std::runtime_error(tum_path + ": cannot open ground truth");
-  std::string line;
-  int lineno = 0;
-  while (std::getline(in, line)) {
-    ++lineno;
-    if (line.empty() || line[0] == '#') continue;
-    std::istringstream s(line);
-    TimedPose p;
-    double qx, qy, qz, qw;
-    if (!(s >> p.t >> p.p.x() >> p.p.y() >> p.p.z() >> qx >> qy >> qz >> qw))
-      throw std::runtime_error(tum_path + ":" + std::to_string(lineno) + ": expected 8 numbers");
-    p.q = Eigen::Quaterniond(qw, qx, qy, qz).normalized();
-    if (!poses_.empty() && p.t <= poses_.back().t)
-      throw std::runtime_error(tum_path + ":" + std::to_string(lineno) + ": time not increasing");
-    poses_.push_back(p);
-  }
+PoseTruth::PoseTruth(const std::string& tum_path) : poses_(readTumTrajectory(tum_path)) {
   if (poses_.size() < 2) throw std::runtime_error(tum_path + ": fewer than 2 poses");
 }
 
