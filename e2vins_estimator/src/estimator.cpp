@@ -84,7 +84,6 @@ void Estimator::reset() {
   gravity_ = Eigen::Vector3d(0, 0, config_.g_norm);
   imu_.forgetCut();
   latest_.invalidate();
-  imu_rest_check_.restart();
 }
 
 void Estimator::addImu(const ImuSample& s) {
@@ -131,20 +130,7 @@ bool Estimator::appendFrame(const FeatureFrame& frame, double t, EstimatorResult
           turned.z() > 0 ? (cur.pt.head<2>() - turned.head<2>() / turned.z()).norm() / interval_s : cur.vel.norm();
       speed_px.push_back(std::min(cur.vel.norm(), derotated) * focalLength());
     }
-    const bool tracks_still = isStandstill(interval, bg, speed_px);
-    bool at_rest = tracks_still;
-    if (!tracks_still) {
-      imu_rest_check_.restart();
-    } else if (initialized_) {
-      const int prev = slot - 1;
-      const Eigen::Vector3d dv = window_.rotation(prev) * interval.correctedDeltaV(window_.accBias(prev), bg) -
-                                 gravity_ * interval.sumDt();
-      const double variance =
-          interval.covariance().block<3, 3>(kV, kV).trace() / 3.0 * imu_noise_scale_.variance();
-      at_rest = imu_rest_check_.accept(t, dv, variance);
-    }
-    window_.setAtRest(slot, at_rest);
-    window_.setTracksStill(slot, tracks_still);
+    window_.setAtRest(slot, isStandstill(interval, bg, speed_px));
   }
   res->at_rest = window_.atRest(slot);
   for (const auto& kv : features_.tracks()) {

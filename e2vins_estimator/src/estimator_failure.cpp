@@ -116,11 +116,11 @@ bool Estimator::detectFailure(const std::map<int64_t, double>& errors_px, std::s
   } else if (so3::log(pre_solve_q_.conjugate() * q).norm() > kMaxRotationJump) {
     std::snprintf(buf, sizeof(buf), "rotation jump of %.1f deg in one solve",
                   so3::log(pre_solve_q_.conjugate() * q).norm() * 180.0 / M_PI);
-  } else if (solves_since_init_ <= windowSize() || window_.tracksStill(newest)) {
+  } else if (solves_since_init_ <= windowSize() || window_.atRest(newest)) {
     // Right after initialization the window still holds the alignment's
     // states and features fit them loosely: no misfit check yet. At a
-    // standstill the features that do not fit are movers: the gyroscope and
-    // the static tracks agree that nothing moved.
+    // standstill the features that do not fit are movers: the IMU and the
+    // static tracks agree that nothing moved.
     return false;
   } else {
     // Slower divergence (an accelerometer glitch the states follow without

@@ -184,7 +184,6 @@ bool Estimator::tryInitializeFromRest(int first, InitAttempt* attempt) {
     window_.setVelocity(k, Eigen::Vector3d::Zero());
     window_.setBiases(k, Eigen::Vector3d::Zero(), rest.gyro_bias);
     window_.setAtRest(k, true);
-    window_.setTracksStill(k, true);
   }
   for (auto& kv : features_.tracks()) kv.second.inv_depth = -1.0;
   attempt->diagnostics.refused_at.clear();

@@ -19,25 +19,6 @@ bool isStandstill(const ImuPreintegration& interval, const Eigen::Vector3d& gyro
   return rate.norm() < options.max_gyro_rate;
 }
 
-bool ImuRestCheck::accept(double t, const Eigen::Vector3d& dv_world, double variance) {
-  if (vetoed_) return false;
-  recent_.push_back({t, dv_world, variance});
-  while (!recent_.empty() && recent_.front().t < t - options_.horizon_s) recent_.erase(recent_.begin());
-  Eigen::Vector3d dv = Eigen::Vector3d::Zero();
-  double var = 0.0;
-  for (const Interval& i : recent_) {
-    dv += i.dv;
-    var += i.variance;
-  }
-  vetoed_ = dv.norm() > options_.floor + options_.sigmas * std::sqrt(var);
-  return !vetoed_;
-}
-
-void ImuRestCheck::restart() {
-  recent_.clear();
-  vetoed_ = false;
-}
-
 Eigen::Vector2d rotationalFlow(const Eigen::Vector2d& xy, const Eigen::Vector3d& omega_cam) {
   // A static point P seen from a turning camera moves as dP/dt = -omega x P;
   // at depth 1 (depth cancels) x = P_x / P_z gives dx/dt = dP_x - x dP_z.

@@ -67,30 +67,6 @@ TEST(Standstill, ZeroVelocityFactorResidualAndJacobian) {
   }
 }
 
-// At rest the integrated velocity stays in the noise for as long as the
-// standstill lasts; pulling away at 0.5 m/s^2 is caught within 0.4 s and
-// stays caught until the tracks report motion.
-TEST(Standstill, ImuRestCheckCatchesASlowStartAndForgetsOldIntervals) {
-  std::mt19937 rng(3);
-  const double sigma = 0.013;  // m/s per 0.1 s interval (0.57 m/s^2 per 200 Hz sample)
-  std::normal_distribution<double> noise(0.0, sigma);
-  ImuRestCheck check;
-  for (int k = 0; k < 100; ++k) {  // 10 s at rest with a 0.03 m/s^2 bias error
-    const Eigen::Vector3d dv = Eigen::Vector3d(0.003 + noise(rng), noise(rng), noise(rng));
-    ASSERT_TRUE(check.accept(0.1 * k, dv, sigma * sigma)) << "at rest, interval " << k;
-  }
-  int caught_after = -1;
-  for (int k = 0; k < 10 && caught_after < 0; ++k) {
-    const Eigen::Vector3d dv = Eigen::Vector3d(0.05 + noise(rng), noise(rng), noise(rng));
-    if (!check.accept(10.0 + 0.1 * k, dv, sigma * sigma)) caught_after = k + 1;
-  }
-  ASSERT_GT(caught_after, 0);
-  EXPECT_LE(caught_after, 4);
-  EXPECT_FALSE(check.accept(11.0, Eigen::Vector3d::Zero(), sigma * sigma));  // latched
-  check.restart();
-  EXPECT_TRUE(check.accept(11.1, Eigen::Vector3d::Zero(), sigma * sigma));
-}
-
 // A point at any depth seen from a camera turning at omega moves as the
 // finite difference of its projection says.
 TEST(Standstill, RotationalFlowMatchesTheProjectionOfATurningCamera) {

@@ -4,7 +4,7 @@
 #  - from the start of the bag: initialized at the latest 1.5 s into the
 #    standstill, no reset, a pose for every frame after that;
 #  - started during the standstill: initialized from rest within 1.5 s, no
-#    reset, and the distance driven after the wait within 25 % of the truth
+#    reset, and the distance driven after the wait within 20 % of the truth
 #    (the scale came from the IMU alone).
 set -euo pipefail
 REPO=$1
@@ -51,6 +51,6 @@ for run, limit in (("from_start", still["stopped_from"] + 1.5), ("at_rest", star
         est = path_after(p, still["moving_again"])
         truth = path_after(poses(seq + "/groundtruth.txt"), still["moving_again"])
         print(f"junction at_rest: {est:.2f} m driven after the wait, truth {truth:.2f} m")
-        ok &= truth > 1.0 and abs(est / truth - 1.0) <= 0.25
+        ok &= truth > 1.0 and abs(est / truth - 1.0) <= 0.20
 sys.exit(0 if ok else 1)
 PY

@@ -40,7 +40,6 @@
 #include "e2vins/estimator/marginalization.h"
 #include "e2vins/estimator/propagated_state.h"
 #include "e2vins/estimator/sliding_window.h"
-#include "e2vins/estimator/standstill.h"
 
 namespace e2vins {
 
@@ -237,7 +236,6 @@ class Estimator {
   double extrinsic1_[7];  // cam1 (stereo); a copy of cam0's in mono
   double td_block_[1];    // the solver's copy of td_
   double td_ = 0.0;
-  ImuRestCheck imu_rest_check_;
   Eigen::Vector3d gravity_;
   Eigen::Vector3d init_gyro_bias_ = Eigen::Vector3d::Zero();  // centre of the bias prior
   bool initialized_ = false;

@@ -38,7 +38,6 @@ class SlidingWindow {
 
   double time(int k) const { return slots_[k].t; }
   bool atRest(int k) const { return slots_[k].at_rest; }
-  bool tracksStill(int k) const { return slots_[k].tracks_still; }
   Eigen::Map<const Eigen::Vector3d> position(int k) const { return posePosition(slots_[k].pose); }
   Eigen::Quaterniond rotation(int k) const { return poseRotation(slots_[k].pose); }
   Eigen::Map<const Eigen::Vector3d> velocity(int k) const {
@@ -57,7 +56,6 @@ class SlidingWindow {
   void setVelocity(int k, const Eigen::Vector3d& v);
   void setBiases(int k, const Eigen::Vector3d& ba, const Eigen::Vector3d& bg);
   void setAtRest(int k, bool at_rest) { slots_[k].at_rest = at_rest; }
-  void setTracksStill(int k, bool still) { slots_[k].tracks_still = still; }
   void setPreintegration(int k, std::shared_ptr<ImuPreintegration> pre) { slots_[k].pre = std::move(pre); }
   // Moves every filled slot rigidly: position x -> R (x - from) + to, and
   // rotation and velocity by R (undoing the drift of the gauge freedoms).
@@ -72,8 +70,7 @@ class SlidingWindow {
  private:
   struct Slot {
     double t = 0.0;
-    bool at_rest = false;  // the camera stood still at this frame (standstill.h): zero velocity
-    bool tracks_still = false;  // the tracks and the gyroscope said so, whatever the accelerometer says
+    bool at_rest = false;  // the camera stood still at this frame (standstill.h)
     double pose[7] = {0, 0, 0, 0, 0, 0, 1};
     double speedbias[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
     std::shared_ptr<ImuPreintegration> pre;  // from the previous slot to this one

@@ -25,37 +25,6 @@ struct StandstillOptions {
 bool isStandstill(const ImuPreintegration& interval, const Eigen::Vector3d& gyro_bias,
                   const std::vector<double>& track_speed_px_per_s, const StandstillOptions& options = {});
 
-// The IMU's word on a standstill the tracks report: the velocity it
-// integrates over the last horizon_s of such frames stays within its noise.
-// A car pulling away slowly keeps the tracks near the focus of expansion
-// still for a second, long enough for zero-velocity updates to hold it back.
-class ImuRestCheck {
- public:
-  struct Options {
-    double horizon_s = 0.5;
-    double sigmas = 4.5;  // on the norm: a 3-axis chi tail of 2e-4 per frame
-    double floor = 0.03;  // m/s: the tilt's and the bias's share
-  };
-  ImuRestCheck() = default;
-  explicit ImuRestCheck(const Options& options) : options_(options) {}
-  // dv_world: the interval's velocity change in the world frame (gravity
-  // taken out); variance: its per-axis variance. False when the velocity
-  // over the horizon is beyond the noise, and from then on until restart().
-  bool accept(double t, const Eigen::Vector3d& dv_world, double variance);
-  // The tracks say the camera moves: the next standstill starts afresh.
-  void restart();
-
- private:
-  struct Interval {
-    double t;
-    Eigen::Vector3d dv;
-    double variance;
-  };
-  Options options_;
-  std::vector<Interval> recent_;
-  bool vetoed_ = false;
-};
-
 // Image velocity (normalized coordinates per second) of a static point at
 // normalized position xy while the camera turns at omega_cam (camera frame):
 // what the gyroscope explains of a track's motion, whatever its depth.
