@@ -5,6 +5,8 @@
 #include <limits>
 #include <stdexcept>
 
+#include <time.h>
+
 #include <opencv2/imgproc.hpp>
 
 #include "e2vins/event_frontend/ego_displacement.h"
@@ -20,6 +22,12 @@ std::shared_ptr<const CameraModel> eventCameraOf(const Config& config) {
 
 Eigen::Matrix4d eventExtrinsicOf(const Config& config) {
   return config.cameras.empty() ? Eigen::Matrix4d::Identity() : config.cameras[0].body_T_cam;
+}
+
+double threadCpuSeconds() {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
 }  // namespace
@@ -108,6 +116,7 @@ EventFrontendResult EventFrontend::process(double frame_time) {
   const EventSpan events = buffer_.window(t_begin, frame_time);
   result.events_in_window = events.size;
 
+  const double cpu_start = threadCpuSeconds();
   const int nbins = std::max(1, static_cast<int>(std::ceil(window_ / params_.bin_dt - 1e-9)));
   std::vector<Eigen::Matrix3d> rotations;
   std::vector<CameraMotionBin> bins;
@@ -123,12 +132,13 @@ EventFrontendResult EventFrontend::process(double frame_time) {
   cv::Mat time_sum;
   const cv::Mat no_depth;
   const bool translate = result.translation_compensated;
+  result.ego_displacement = egoDisplacement(*camera_, bins, translate ? inverse_depth_ : no_depth,
+                                            translate ? median_inverse_depth_ : 0.0f);
+  const double cpu_motion_done = threadCpuSeconds();
   result.events_in_image = compensator_.accumulate(
       events, t_begin, frame_time, bins, translate ? inverse_depth_ : no_depth,
       translate ? median_inverse_depth_ : 0.0f, &result.count, &time_sum);
-
-  result.ego_displacement = egoDisplacement(*camera_, bins, translate ? inverse_depth_ : no_depth,
-                                            translate ? median_inverse_depth_ : 0.0f);
+  const double cpu_accumulation_done = threadCpuSeconds();
   result.enough_events = events.size >= params_.min_events;
   cv::Mat density;
   computeEvidenceDensity(result.count, time_sum, params_.dynamicity, &result.mean_time, &density,
@@ -147,6 +157,10 @@ EventFrontendResult EventFrontend::process(double frame_time) {
     previous_t_ = frame_time;
   }
   densityToDynamicity(density, params_.dynamicity, &result.dynamicity);
+  const double cpu_end = threadCpuSeconds();
+  result.cpu_time.motion = cpu_motion_done - cpu_start;
+  result.cpu_time.accumulation = cpu_accumulation_done - cpu_motion_done;
+  result.cpu_time.dynamicity = cpu_end - cpu_accumulation_done;
 
   // The next frame's window starts after this one's.
   buffer_.discardUpTo(t_begin);

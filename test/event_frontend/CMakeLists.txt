@@ -1,7 +1,7 @@
 e2vins_add_gtest(test_event_frontend
   SOURCES test_event_text_reader.cpp test_event_buffer.cpp test_gyro_history.cpp
           test_motion_compensation.cpp test_dynamicity.cpp test_dynamicity_support.cpp
-          test_feature_dynamicity.cpp
+          test_feature_dynamicity.cpp test_accumulation_reference.cpp
   LIBS e2vins_event_frontend)
 
 # bench: bench_event_frontend

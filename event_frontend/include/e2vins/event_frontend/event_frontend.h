@@ -43,6 +43,13 @@ struct FeatureDepth {
   double depth = 0.0;  // m, > 0
 };
 
+// CPU time of this thread spent in the stages of one process() call, s.
+struct EventFrontendStageTimes {
+  double motion = 0.0;       // bin rotations from the gyro, camera motions, ego displacement
+  double accumulation = 0.0; // per-event warp and bilinear votes into C and S
+  double dynamicity = 0.0;   // time variance, evidence density, smoothing, D
+};
+
 struct EventFrontendResult {
   double t = 0.0;              // frame time t_k
   cv::Mat count;               // CV_32F compensated count image C
@@ -58,6 +65,7 @@ struct EventFrontendResult {
   // such a map may veto features (tracker seeding, initialization).
   bool fully_compensated = false;
   EventStats stats;            // buffer counters so far
+  EventFrontendStageTimes cpu_time;
 };
 
 class EventFrontend {
