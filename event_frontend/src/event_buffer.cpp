@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace e2vins {
 
@@ -21,7 +22,23 @@ void EventBuffer::addPacket(const Event* events, size_t count) {
     ++stats_.time_resets;
     clear();
   }
-  for (size_t i = 0; i < count; ++i) {
+  // The usual packet is valid and in order throughout: its leading run of
+  // such events is appended in one go, the rest is sorted out one by one.
+  size_t in_order = 0;
+  double last_t = any_accepted_ ? newest_t_ : -std::numeric_limits<double>::infinity();
+  while (in_order < count) {
+    const Event& e = events[in_order];
+    if (!std::isfinite(e.t) || e.x >= width_ || e.y >= height_ || e.t < last_t) break;
+    last_t = e.t;
+    ++in_order;
+  }
+  if (in_order > 0) {
+    events_.insert(events_.end(), events, events + in_order);
+    newest_t_ = last_t;
+    any_accepted_ = true;
+    stats_.accepted += in_order;
+  }
+  for (size_t i = in_order; i < count; ++i) {
     const Event& e = events[i];
     if (!std::isfinite(e.t)) {
       ++stats_.invalid_time;

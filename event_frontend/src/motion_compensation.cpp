@@ -1,5 +1,6 @@
 #include "e2vins/event_frontend/motion_compensation.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -14,8 +15,9 @@ struct PinholeProjector {
   float fx, fy, cx, cy, k1, k2, p1, p2;
   explicit PinholeProjector(const PinholeCamera::Params& p)
       : fx(p.fx), fy(p.fy), cx(p.cx), cy(p.cy), k1(p.k1), k2(p.k2), p1(p.p1), p2(p.p2) {}
+  // Branch-free so the block loop below vectorizes: u, v are computed for
+  // any Z and only mean something when the result is true.
   bool operator()(float X, float Y, float Z, float* u, float* v) const {
-    if (!(Z > 1e-6f)) return false;
     const float iz = 1.0f / Z;
     const float x = X * iz, y = Y * iz;
     const float x2 = x * x, y2 = y * y, xy = x * y, r2 = x2 + y2;
@@ -24,7 +26,7 @@ struct PinholeProjector {
     const float yd = y * radial + p1 * (r2 + 2.0f * y2) + 2.0f * p2 * xy;
     *u = fx * xd + cx;
     *v = fy * yd + cy;
-    return true;
+    return Z > 1e-6f;
   }
 };
 
@@ -93,6 +95,126 @@ __attribute__((always_inline)) inline void vote(float u, float v, float s, int w
   }
 }
 
+// Events are warped in blocks of up to this many that share a time bin:
+// gathering their bearings (one event at a time), then their landing points
+// with the bin's motion held in registers (no event depends on another, so
+// for the pinhole model the compiler vectorizes it), then prefetching the
+// accumulator lines they will vote into while the previous block votes. The
+// votes stay in event order, so the float sums are those of one event at a
+// time.
+constexpr int kWarpBlock = 64;
+// How many events ahead the bearing of an event is prefetched.
+constexpr size_t kBearingLookahead = 32;
+
+struct WarpBlock {
+  float bearing_x[kWarpBlock] = {}, bearing_y[kWarpBlock] = {}, bearing_z[kWarpBlock] = {};
+  float inverse_depth[kWarpBlock] = {}, time[kWarpBlock] = {};
+  float u[kWarpBlock] = {}, v[kWarpBlock] = {};
+  int lands[kWarpBlock] = {};
+  int size = 0;
+  int bin = 0;
+};
+
+// Fills *block from the events at *next on, stopping at kWarpBlock events or
+// where the time bin changes; skips events off the sensor or without a
+// bearing. Advances *next past what it took.
+template <bool kPerPixelDepth, bool kUnitZ>
+void gatherBlock(const EventSpan& events, size_t* next, const float* bearings, double t_begin,
+                 double inv_bin, double inv_window, int nbins, const float* inverse_depth,
+                 float constant_inverse_depth, int width, int height, WarpBlock* block) {
+  constexpr int kStride = kUnitZ ? 2 : 3;
+  const Event* const data = events.data;
+  const size_t count = events.size;
+  size_t i = *next;
+  int n = 0;
+  int bin = -1;
+  for (; i < count && n < kWarpBlock; ++i) {
+    if (i + kBearingLookahead < count) {
+      const Event& ahead = data[i + kBearingLookahead];
+      if (ahead.x < width && ahead.y < height)
+        __builtin_prefetch(bearings + kStride * (ahead.y * width + ahead.x));
+    }
+    const Event& e = data[i];
+    if (e.x >= width || e.y >= height) continue;
+    const int pixel = e.y * width + e.x;
+    const float* f = bearings + kStride * pixel;
+    if (std::isnan(f[0])) continue;
+    int b = static_cast<int>((e.t - t_begin) * inv_bin);
+    b = b < 0 ? 0 : (b >= nbins ? nbins - 1 : b);
+    if (bin < 0)
+      bin = b;
+    else if (b != bin)
+      break;  // this event starts the next block
+    block->bearing_x[n] = f[0];
+    block->bearing_y[n] = f[1];
+    if (!kUnitZ) block->bearing_z[n] = f[2];
+    block->inverse_depth[n] = kPerPixelDepth ? inverse_depth[pixel] : constant_inverse_depth;
+    block->time[n] = static_cast<float>((e.t - t_begin) * inv_window);
+    ++n;
+  }
+  *next = i;
+  block->size = n;
+  block->bin = bin < 0 ? 0 : bin;
+}
+
+// Landing points of a whole block (all kWarpBlock lanes: a fixed trip count
+// vectorizes without a remainder loop; lanes past size are ignored).
+template <typename Projector, bool kUnitZ>
+void landBlock(const Projector& project, const CameraMotionBin& m, int width, int height,
+               WarpBlock* block) {
+  const float r00 = m.R(0, 0), r01 = m.R(0, 1), r02 = m.R(0, 2);
+  const float r10 = m.R(1, 0), r11 = m.R(1, 1), r12 = m.R(1, 2);
+  const float r20 = m.R(2, 0), r21 = m.R(2, 1), r22 = m.R(2, 2);
+  const float cx = m.c.x(), cy = m.c.y(), cz = m.c.z();
+  const float w = static_cast<float>(width), h = static_cast<float>(height);
+  for (int k = 0; k < kWarpBlock; ++k) {
+    const float fx = block->bearing_x[k], fy = block->bearing_y[k];
+    const float fz = kUnitZ ? 1.0f : block->bearing_z[k];
+    const float rho = block->inverse_depth[k];
+    const float X = r00 * fx + r01 * fy + r02 * fz + rho * cx;
+    const float Y = r10 * fx + r11 * fy + r12 * fz + rho * cy;
+    const float Z = r20 * fx + r21 * fy + r22 * fz + rho * cz;
+    float u = 0.0f, v = 0.0f;
+    const bool in_front = project(X, Y, Z, &u, &v);
+    block->lands[k] = in_front & (u > -1.0f) & (v > -1.0f) & (u < w) & (v < h);
+    block->u[k] = u;
+    block->v[k] = v;
+  }
+}
+
+// A prefetch the optimizer keeps: it drops a loop of __builtin_prefetch
+// alone as having no effect.
+inline void prefetchLine(const float* p) {
+#if defined(__x86_64__) || defined(__i386__)
+  asm volatile("prefetcht0 %0" : : "m"(*p));
+#else
+  __builtin_prefetch(p);
+#endif
+}
+
+void prefetchVotes(const WarpBlock& block, int width, int height, const float* acc) {
+  for (int k = 0; k < block.size; ++k) {
+    if (!block.lands[k]) continue;
+    // u, v > -1: the vote's top-left pixel is at least -1; its lines start
+    // at the clamped pixel, in its row and the next.
+    const int x0 = std::max(0, static_cast<int>(block.u[k] + 1.0f) - 1);
+    const int y0 = std::max(0, static_cast<int>(block.v[k] + 1.0f) - 1);
+    const float* line = acc + 2 * (y0 * width + x0);
+    prefetchLine(line);
+    if (y0 + 1 < height) prefetchLine(line + 2 * width);
+  }
+}
+
+size_t voteBlock(const WarpBlock& block, int width, int height, float* acc) {
+  size_t landed = 0;
+  for (int k = 0; k < block.size; ++k) {
+    if (!block.lands[k]) continue;
+    vote(block.u[k], block.v[k], block.time[k], width, height, acc);
+    ++landed;
+  }
+  return landed;
+}
+
 // bearings: 2 floats per pixel (x, y with z = 1) when kUnitZ, else 3.
 template <typename Projector, bool kPerPixelDepth, bool kUnitZ>
 size_t warpAndVote(const Projector& project, const float* bearings, const EventSpan& events,
@@ -102,27 +224,20 @@ size_t warpAndVote(const Projector& project, const float* bearings, const EventS
   const int nbins = static_cast<int>(bins.size());
   const double inv_bin = nbins / window;
   const double inv_window = 1.0 / window;
+  WarpBlock blocks[2];
+  WarpBlock* current = &blocks[0];
+  WarpBlock* previous = &blocks[1];
   size_t landed = 0;
-  for (const Event& e : events) {
-    if (e.x >= width || e.y >= height) continue;
-    const int pixel = e.y * width + e.x;
-    const float* f = bearings + (kUnitZ ? 2 : 3) * pixel;
-    if (std::isnan(f[0])) continue;
-    const float fz = kUnitZ ? 1.0f : f[2];
-    int b = static_cast<int>((e.t - t_begin) * inv_bin);
-    b = b < 0 ? 0 : (b >= nbins ? nbins - 1 : b);
-    const CameraMotionBin& m = bins[b];
-    const float rho = kPerPixelDepth ? inverse_depth[pixel] : constant_inverse_depth;
-    const float X = m.R(0, 0) * f[0] + m.R(0, 1) * f[1] + m.R(0, 2) * fz + rho * m.c.x();
-    const float Y = m.R(1, 0) * f[0] + m.R(1, 1) * f[1] + m.R(1, 2) * fz + rho * m.c.y();
-    const float Z = m.R(2, 0) * f[0] + m.R(2, 1) * f[1] + m.R(2, 2) * fz + rho * m.c.z();
-    float u, v;
-    if (!project(X, Y, Z, &u, &v)) continue;
-    if (!(u > -1.0f && v > -1.0f && u < width && v < height)) continue;
-    const float s = static_cast<float>((e.t - t_begin) * inv_window);
-    vote(u, v, s, width, height, acc);
-    ++landed;
+  size_t next = 0;
+  while (next < events.size) {
+    gatherBlock<kPerPixelDepth, kUnitZ>(events, &next, bearings, t_begin, inv_bin, inv_window, nbins,
+                                        inverse_depth, constant_inverse_depth, width, height, current);
+    landBlock<Projector, kUnitZ>(project, bins[current->bin], width, height, current);
+    prefetchVotes(*current, width, height, acc);
+    landed += voteBlock(*previous, width, height, acc);
+    std::swap(current, previous);
   }
+  landed += voteBlock(*previous, width, height, acc);
   return landed;
 }
 
