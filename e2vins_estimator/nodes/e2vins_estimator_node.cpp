@@ -68,7 +68,9 @@ class EstimatorNode {
       ROS_INFO("e2vins_estimator: also publishing %s/{odometry,path,point_cloud,image_track}",
                vins.getNamespace().c_str());
     }
-    imu_sub_ = nh.subscribe(config.imu_topic, 2000, &EstimatorNode::onImu, this, ros::TransportHints().tcpNoDelay());
+    use_imu_ = config.use_imu;
+    if (use_imu_)
+      imu_sub_ = nh.subscribe(config.imu_topic, 2000, &EstimatorNode::onImu, this, ros::TransportHints().tcpNoDelay());
     feature_sub_ = pnh.subscribe("feature", 100, &EstimatorNode::onFeatures, this);
     if (config.hasEvents() && config.dynamicity_mode == DynamicityMode::kEvents)
       map_sub_ = pnh.subscribe("dynamicity", 30, &EstimatorNode::onDynamicity, this);
@@ -159,9 +161,11 @@ class EstimatorNode {
   void processReady() {
     while (!pending_.empty()) {
       const FeatureFrame& frame = pending_.front().frame;
-      if (last_imu_t_ < frame.t) return;  // IMU must reach the frame first
+      // Without an IMU the newest frame is the clock.
+      const double clock = use_imu_ ? last_imu_t_ : pending_.back().frame.t;
+      if (clock < frame.t) return;  // IMU must reach the frame first
       const cv::Mat* map = map_sub_ ? mapFor(frame.t) : nullptr;
-      if (map_sub_ && !map && last_imu_t_ - frame.t < kMaxMapWait) return;
+      if (map_sub_ && !map && clock - frame.t < kMaxMapWait) return;
       const ros::Time stamp = pending_.front().stamp;
       FrameReport report = pipeline_.processFeatures(frame, map);
       pending_.pop_front();
@@ -247,6 +251,7 @@ class EstimatorNode {
   std::deque<TimedMap> maps_, images_;
   nav_msgs::Path path_;
   double last_imu_t_ = -1.0;
+  bool use_imu_ = true;
   size_t frames_ = 0;
 };
 

@@ -34,8 +34,8 @@ namespace {
 const char* const kUsage =
     "usage: e2vins_offline [--config] C.yaml --bag B.bag --out DIR [options]\n"
     "  the config as --config C.yaml or as the one plain argument (not both)\n"
-    "  reads the config's imu_topic, image0_topic, event_topic (if set) and, with\n"
-    "  num_of_cam 2 (stereo), image1_topic: cam1 images pair with cam0 ones by stamp\n"
+    "  reads the config's imu_topic (not with imu: 0), image0_topic, event_topic (if set)\n"
+    "  and, with num_of_cam 2 (stereo), image1_topic: cam1 images pair with cam0 ones by stamp\n"
     "  --mode off|residual|events   override dynamicity_mode of the config\n"
     "  --deterministic              bit-identical runs (one Ceres thread, no solver time limit)\n"
     "  --sequential                 estimator on the reading thread, not beside it (slower, same results)\n"
@@ -275,7 +275,8 @@ int main(int argc, char** argv) {
     }
   };
 
-  std::vector<std::string> topics = {config.imu_topic, config.image0_topic};
+  std::vector<std::string> topics = {config.image0_topic};
+  if (config.use_imu) topics.push_back(config.imu_topic);
   if (events_from_bag) topics.push_back(config.event_topic);
   if (config.stereo()) topics.push_back(config.image1_topic);
   rosbag::View full(bag);
@@ -302,7 +303,7 @@ int main(int argc, char** argv) {
   size_t log_lines = 0;
   for (const rosbag::MessageInstance& m : view) {
     const std::string& topic = m.getTopic();
-    if (topic == config.imu_topic) {
+    if (config.use_imu && topic == config.imu_topic) {
       const auto imu = m.instantiate<sensor_msgs::Imu>();
       if (!imu) {
         pipeline.countDrop("imu_wrong_type");

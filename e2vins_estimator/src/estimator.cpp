@@ -18,6 +18,14 @@ Estimator::Estimator(const Config& config, const EstimatorOptions& options)
                 (config.cameras.empty() || !config.cameras[0].model
                      ? 460.0
                      : config.cameras[0].model->focalLength())) {
+  if (!config_.use_imu) {
+    // Without an IMU the time offset and the extrinsics have nothing to be
+    // calibrated against (the stereo extrinsic sets the scale), and there
+    // is no gravity to initialize from at rest.
+    config_.estimate_td = false;
+    config_.estimate_extrinsic = 0;
+    config_.init_from_rest = false;
+  }
   noise_ = imuNoiseOf(config);
   gravity_ = Eigen::Vector3d(0, 0, config.g_norm);
   loadCalibrationFromConfig();
@@ -33,9 +41,15 @@ Estimator::Estimator(const Config& config, const EstimatorOptions& options)
 Estimator::~Estimator() = default;
 
 std::string unsupportedConfigReason(const Config& config) {
-  if (!config.use_imu)
-    return config.source_file + ": imu: 0 (visual odometry without an IMU) is not supported yet; set imu: 1 and "
-           "imu_topic";
+  if (config.use_imu) return "";
+  if (!config.stereo())
+    return config.source_file + ": imu: 0 with num_of_cam: 1 (monocular visual odometry, no metric scale) is not "
+           "supported; set imu: 1 and imu_topic, or num_of_cam: 2 for stereo visual odometry";
+  const Eigen::Vector3d baseline =
+      config.cameras[1].body_T_cam.block<3, 1>(0, 3) - config.cameras[0].body_T_cam.block<3, 1>(0, 3);
+  if (!(baseline.norm() >= 1e-3))
+    return config.source_file + ": imu: 0 with two cameras needs body_T_cam0 and body_T_cam1 with a stereo "
+           "baseline (the scale comes from it); they are " + std::to_string(baseline.norm()) + " m apart";
   return "";
 }
 
@@ -71,6 +85,8 @@ void Estimator::restart() {
   last_keyframe_ = true;
   imu_noise_scale_ = ImuNoiseScale();  // a replayed stream starts as a fresh estimator would
   loadCalibrationFromConfig();
+  visual_origin_p_.setZero();
+  visual_origin_q_.setIdentity();
 }
 
 void Estimator::reset() {
@@ -93,6 +109,7 @@ void Estimator::addImu(const ImuSample& s) {
 
 bool Estimator::appendFrame(const FeatureFrame& frame, double t, EstimatorResult* res) {
   const int slot = window_.append(t);
+  if (!config_.use_imu) return appendVisualFrame(slot, frame, res);
   if (slot == 0) {
     imu_.startAt(t);
   } else {
@@ -146,11 +163,15 @@ bool Estimator::appendFrame(const FeatureFrame& frame, double t, EstimatorResult
     window_.setAtRest(slot, at_rest);
   }
   res->at_rest = window_.atRest(slot);
+  noteDynamicity(slot);
+  return keyframe;
+}
+
+void Estimator::noteDynamicity(int slot) {
   for (const auto& kv : features_.tracks()) {
     auto it = weights_.emplace(kv.first, FeatureWeightState()).first;
     if (kv.second.endFrame() == slot) it->second.dynamicity = kv.second.obs.back().dynamicity;
   }
-  return keyframe;
 }
 
 // Per frame: add it, initialize (or keep collecting), one solve with its
@@ -168,7 +189,9 @@ EstimatorResult Estimator::processFrame(const FeatureFrame& frame) {
   const bool keyframe = appendFrame(frame, t, &res);
   last_keyframe_ = keyframe;
   res.keyframe = keyframe;
-  if (!initialized_ && !advanceInitialization(frame, keyframe, &res)) return res;
+  if (!initialized_ && !(config_.use_imu ? advanceInitialization(frame, keyframe, &res)
+                                         : initializeStereo(frame, &res)))
+    return res;
   const bool first_solve = solves_since_init_ == 0;
 
   const int newest = window_.newest();
@@ -178,7 +201,7 @@ EstimatorResult Estimator::processFrame(const FeatureFrame& frame) {
   optimize(&res);
   const std::map<int64_t, double> errors_px = solvedFeatureErrorsPx();
   std::string reason;
-  const bool failed = detectFailure(errors_px, &reason);
+  const bool failed = config_.use_imu ? detectFailure(errors_px, &reason) : detectVisualFailure(&reason);
   if (first_solve && failed) {
     // The full visual-inertial solve is a second estimate of the window: an
     // initialization it would reset is refused instead, which keeps the
@@ -205,6 +228,7 @@ EstimatorResult Estimator::processFrame(const FeatureFrame& frame) {
   updateReprojectionNoise(errors_px);
   if (config_.dynamicity_mode == DynamicityMode::kOff) removeReprojectionOutliers(errors_px);
   if (config_.stereo()) removeStereoMismatches();
+  if (!config_.use_imu) noteVisualState();
   res.initialized = true;
   res.pose_valid = true;
   res.pose.t = frame.t;

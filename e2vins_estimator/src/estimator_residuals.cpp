@@ -102,7 +102,7 @@ WindowResiduals Estimator::windowResiduals(ResidualScope scope, FactorStore* sto
   if (prior_) {
     out.residuals.push_back(
         {Kind::kMarginalizationPrior, store->keep(new MarginalizationFactor(prior_)), nullptr, prior_->blocks, nullptr});
-  } else {
+  } else if (config_.use_imu) {
     // Until the first marginalization, the biases start at the initialization's.
     out.residuals.push_back({Kind::kBiasPrior,
                              store->keep(new BiasPriorFactor(Eigen::Vector3d::Zero(), init_gyro_bias_)),
@@ -124,7 +124,7 @@ WindowResiduals Estimator::windowResiduals(ResidualScope scope, FactorStore* sto
   // A frame seen at a standstill has no velocity: movers crossing the view
   // cannot drag the window while the IMU and the static tracks agree. (The
   // prior keeps no such term: the frame leaving was solved with it.)
-  if (!oldest_only) {
+  if (!oldest_only && config_.use_imu) {
     for (int k = 0; k <= newest; ++k)
       if (window_.atRest(k))
         out.residuals.push_back({Kind::kZeroVelocity, store->keep(new ZeroVelocityFactor(kStandstillVelocitySigma)),

@@ -40,7 +40,7 @@ void Estimator::optimize(EstimatorResult* result) {
   const int max_rounds = std::max(1, config_.alternating_max_iter);
   double solve_ms = 0.0;
   int rounds = 0;
-  if (solves_since_init_ == 0) {
+  if (solves_since_init_ == 0 && config_.use_imu) {
     for (int i = 0; i < kImuNoiseSettleSolves; ++i) {
       WeightRound info;
       solveOnce(&solve_ms, &result->features, &info, true);
@@ -76,8 +76,12 @@ void Estimator::solveOnce(double* solve_ms, int* num_features, WeightRound* roun
 
   for (int k = 0; k <= window_.newest(); ++k) {
     problem.AddParameterBlock(window_.poseBlock(k), 7, &manifold);
-    problem.AddParameterBlock(window_.speedBiasBlock(k), 9);
+    // Without an IMU nothing observes velocity and biases: they stay out.
+    if (config_.use_imu) problem.AddParameterBlock(window_.speedBiasBlock(k), 9);
   }
+  // Without gravity all six directions of the first pose are free: hold it
+  // (the prior keeps the later poses tied to it).
+  if (!config_.use_imu) problem.SetParameterBlockConstant(window_.poseBlock(0));
   // Calibration stays fixed until the window has settled after
   // initialization: a free extrinsic or td would otherwise absorb the
   // initial scale and bias errors (metres of extrinsic translation).
@@ -131,10 +135,10 @@ void Estimator::solveOnce(double* solve_ms, int* num_features, WeightRound* roun
   last_imu_noise_step_ = 1.0;
   // Without features (at rest after an initialization from rest) nothing
   // tells the IMU's noise from the states'.
-  if (round->round == 0 && initialized_ && !terms.inverse_depths.empty() &&
+  if (round->round == 0 && initialized_ && config_.use_imu && !terms.inverse_depths.empty() &&
       (refine_init || solves_since_init_ % kImuNoiseUpdateEvery == 0))
     updateImuNoiseScale(problem, imu_blocks, terms.inverse_depths, refine_init);
-  gaugeFix(p0, q0);
+  if (config_.use_imu) gaugeFix(p0, q0);
 }
 
 // The stated IMU noise is corrected by what the solved window says: VINS

@@ -128,6 +128,7 @@ void Pipeline::resetAll(const std::string& reason) {
 }
 
 void Pipeline::addImu(const ImuSample& sample) {
+  if (!config_.use_imu) return;  // imu: 0 (stereo visual odometry): an IMU on the bag stays unused
   std::string reason;
   const Admission admission = imu_admission_.check(sample, &reason);
   if (admission == Admission::kDrop) {
@@ -246,7 +247,7 @@ std::vector<FrameReport> Pipeline::drain(bool flush) {
   while (!pending_.empty()) {
     PendingImage& next = pending_.front();
     const double newest = pending_.back().t;
-    const bool imu_ready = last_imu_t_ >= next.t;
+    const bool imu_ready = !config_.use_imu || last_imu_t_ >= next.t;
     if (events_ && !events_given_up_ && last_event_t_ < 0 && stats_.first_frame_t >= 0 &&
         newest - stats_.first_frame_t > options_.events_absent_after) {
       events_given_up_ = true;

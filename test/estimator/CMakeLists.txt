@@ -10,6 +10,8 @@ if(TARGET e2vins_estimator)
   e2vins_add_gtest(test_estimator_calibration SOURCES test_estimator_calibration.cpp LIBS e2vins_estimator
                    LABELS integration slow)
   e2vins_add_gtest(test_back_end_overlap SOURCES test_back_end_overlap.cpp LIBS e2vins_estimator)
+  e2vins_add_gtest(test_estimator_stereo_vo SOURCES test_estimator_stereo_vo.cpp LIBS e2vins_estimator
+                   LABELS integration slow)
 
   # bench: bench_estimator
   add_executable(bench_estimator bench_estimator.cpp)

@@ -7,3 +7,8 @@ set_tests_properties(offline_e2e_ate PROPERTIES LABELS "integration;slow")
 add_test(NAME offline_junction_init
          COMMAND /bin/bash ${CMAKE_CURRENT_SOURCE_DIR}/run_junction_init.sh ${PROJECT_SOURCE_DIR} ${CATKIN_DEVEL_PREFIX})
 set_tests_properties(offline_junction_init PROPERTIES LABELS "integration;slow")
+
+# Stereo visual odometry (imu: 0) on the simulator's stereo sequence.
+add_test(NAME offline_stereo_vo
+         COMMAND /bin/bash ${CMAKE_CURRENT_SOURCE_DIR}/run_stereo_vo.sh ${PROJECT_SOURCE_DIR} ${CATKIN_DEVEL_PREFIX})
+set_tests_properties(offline_stereo_vo PROPERTIES LABELS "integration;slow")

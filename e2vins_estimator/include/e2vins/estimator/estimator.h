@@ -223,6 +223,19 @@ class Estimator {
   // Outputs (estimator_outputs.cpp).
   void updateLatestState();
 
+  // Stereo visual odometry without an IMU (estimator_stereo_vo.cpp).
+  // Adds the frame with a pose guess by PnP on the window's landmarks.
+  bool appendVisualFrame(int slot, const FeatureFrame& frame, EstimatorResult* result);
+  // Starts the window at the newest frame from its stereo depths.
+  bool initializeStereo(const FeatureFrame& frame, EstimatorResult* result);
+  // Also triangulates the tracks the solved poses can place.
+  bool detectVisualFailure(std::string* reason);
+  // The newest frame's velocity from the last two poses; remembers the pose
+  // a re-initialization after a reset continues from.
+  void noteVisualState();
+  // Copies the newest frame's dynamicity of its tracks into the weights.
+  void noteDynamicity(int slot);
+
   Config config_;
   EstimatorOptions options_;
   ImuNoise noise_;
@@ -254,6 +267,11 @@ class Estimator {
 
   ImuBuffer imu_;
   PropagatedState latest_;
+
+  // Stereo visual odometry: where the next initialization puts its first
+  // frame (the last solved pose, so that a reset does not move the world).
+  Eigen::Vector3d visual_origin_p_ = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond visual_origin_q_ = Eigen::Quaterniond::Identity();
 
   // For failure detection: newest pose before the solve.
   Eigen::Vector3d pre_solve_p_;
