@@ -74,8 +74,9 @@ class EventFrontendNode {
     count_pub_ = pnh.advertise<sensor_msgs::Image>("event_count", 5);
     dyn_pub_ = pnh.advertise<sensor_msgs::Image>("dynamicity", 5);
     event_sub_ = nh.subscribe(config.event_topic, 100, &EventFrontendNode::onEvents, this);
-    imu_sub_ = nh.subscribe(config.imu_topic, 2000, &EventFrontendNode::onImu, this,
-                            ros::TransportHints().tcpNoDelay());
+    if (config.use_imu)  // imu: 0 (stereo visual odometry): events without the IMU's rotation
+      imu_sub_ = nh.subscribe(config.imu_topic, 2000, &EventFrontendNode::onImu, this,
+                              ros::TransportHints().tcpNoDelay());
     image_sub_ = nh.subscribe(config.image0_topic, 20, &EventFrontendNode::onImage, this);
     ROS_INFO("event front end: events %s, imu %s, frames from %s, window %.3f s",
              config.event_topic.c_str(), config.imu_topic.c_str(), config.image0_topic.c_str(),

@@ -14,8 +14,9 @@
 // per-frame sequence), estimator_initialization.cpp, estimator_residuals.cpp
 // (the window problem), estimator_solve.cpp, estimator_slide.cpp
 // (marginalization), estimator_failure.cpp (failure detection, outliers),
-// estimator_outputs.cpp; the state lives in SlidingWindow, ImuBuffer and
-// PropagatedState.
+// estimator_outputs.cpp, estimator_stereo_vo.cpp (imu: 0 with two cameras:
+// the same window without IMU terms); the state lives in SlidingWindow,
+// ImuBuffer and PropagatedState.
 #pragma once
 
 #include <cstdint>
