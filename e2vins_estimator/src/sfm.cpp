@@ -232,61 +232,23 @@ bool validInput(const std::vector<FrameFeatures>& frames, std::string* reason) {
   return true;
 }
 
-}  // namespace
-
-bool solveWindowSfm(const std::vector<FrameFeatures>& frames, const SfmOptions& options,
-                    SfmResult* result, std::string* reason) {
-  std::string scratch;
-  if (!reason) reason = &scratch;
-  if (!result) {
-    *reason = "SfM called without a result";
-    return false;
-  }
-  if (!validInput(frames, reason)) return false;
+// Solves the window from one pair: the pair's relative pose, its landmarks,
+// the other frames placed outward by PnP (between the pair, on to the
+// latest, then back before it), and the bundle adjustment.
+bool solveFromPair(const std::vector<FrameFeatures>& frames, int reference, int partner,
+                   const Eigen::Matrix3d& R_rel, const Eigen::Vector3d& t_rel, const SfmOptions& options,
+                   SfmResult* result, std::string* reason) {
   const int n = static_cast<int>(frames.size());
   const int latest = n - 1;
-
-  // The oldest frame that qualifies gives the widest baseline.
-  int reference = -1;
-  Eigen::Matrix3d R_rel;
-  Eigen::Vector3d t_rel;
-  int most_shared = 0;
-  double most_parallax = 0.0, pair_parallax = 0.0, pair_translation_parallax = 0.0;
-  std::string last_why;
-  for (int k = 0; k < latest && reference < 0; ++k) {
-    const PairCandidate pair = matchPair(frames[k], frames[latest]);
-    most_shared = std::max(most_shared, static_cast<int>(pair.ids.size()));
-    if (static_cast<int>(pair.ids.size()) < std::max(8, options.min_correspondences)) continue;
-    most_parallax = std::max(most_parallax, pair.mean_parallax);
-    if (pair.mean_parallax < options.min_parallax) continue;
-    if (relativePose(pair, options, &R_rel, &t_rel, &pair_translation_parallax, &last_why)) {
-      reference = k;
-      pair_parallax = pair.mean_parallax;
-    }
-  }
-  if (reference < 0) {
-    std::ostringstream out;
-    if (most_shared < std::max(8, options.min_correspondences))
-      out << "too few features: at most " << most_shared << " shared with the latest frame (need "
-          << options.min_correspondences << ")";
-    else if (last_why.empty())
-      out << "not enough parallax: best " << most_parallax * 460.0 << " px@460, need "
-          << options.min_parallax * 460.0;
-    else
-      out << "no frame pair for five-point: " << last_why;
-    *reason = out.str();
-    return false;
-  }
-
   std::vector<SfmPose> poses(n);
   setPose(Eigen::Matrix3d::Identity(), Eigen::Vector3d::Zero(), &poses[reference]);
-  setPose(R_rel, t_rel, &poses[latest]);
+  setPose(R_rel, t_rel, &poses[partner]);
   std::map<int64_t, Eigen::Vector3d> landmarks;
   triangulateFeatures(frames, poses, options, false, &landmarks);
 
-  // Outward from the pair: forward between it, then backward before it.
   std::vector<int> order;
-  for (int k = reference + 1; k < latest; ++k) order.push_back(k);
+  for (int k = reference + 1; k <= latest; ++k)
+    if (k != partner) order.push_back(k);
   for (int k = reference - 1; k >= 0; --k) order.push_back(k);
   for (int k : order) {
     const int neighbour = k > reference ? k - 1 : k + 1;
@@ -309,7 +271,7 @@ bool solveWindowSfm(const std::vector<FrameFeatures>& frames, const SfmOptions& 
   }
 
   SfmBundleStats stats;
-  if (!bundleAdjustWindow(frames, reference, latest, options, &poses, &landmarks, &stats, reason))
+  if (!bundleAdjustWindow(frames, reference, partner, options, &poses, &landmarks, &stats, reason))
     return false;
   if (static_cast<int>(landmarks.size()) < options.min_pnp_points) {
     *reason = "SfM kept only " + std::to_string(landmarks.size()) + " landmarks after BA";
@@ -326,12 +288,78 @@ bool solveWindowSfm(const std::vector<FrameFeatures>& frames, const SfmOptions& 
   result->landmarks = std::move(landmarks);
   result->first_frame = 0;
   result->reference_frame = reference;
-  result->latest_frame = latest;
+  result->partner_frame = partner;
   result->reprojection_rms = stats.reprojection_rms;
-  result->pair_parallax = pair_parallax;
-  result->pair_translation_parallax = pair_translation_parallax;
   result->num_observations = stats.num_observations;
   return true;
+}
+
+}  // namespace
+
+bool solveWindowSfm(const std::vector<FrameFeatures>& frames, const SfmOptions& options,
+                    SfmResult* result, std::string* reason) {
+  std::string scratch;
+  if (!reason) reason = &scratch;
+  if (!result) {
+    *reason = "SfM called without a result";
+    return false;
+  }
+  if (!validInput(frames, reason)) return false;
+  const int n = static_cast<int>(frames.size());
+  const int latest = n - 1;
+  const int min_shared = std::max(8, options.min_correspondences);
+
+  // The pair: VINS-Fusion's choice first, the oldest frame that qualifies
+  // with the latest (the widest baseline). Where tracks are short (forward
+  // motion past near walls, movers occluding) that pair may not exist, or
+  // too few of its landmarks reach the frames between: then the next pair,
+  // newest first, the others chained to it. The first reason is reported.
+  int most_shared = 0;
+  double most_parallax = 0.0;
+  std::string first_why, five_point_why;
+  int pairs_tried = 0;
+  for (int partner = latest; partner > 0; --partner) {
+    for (int reference = 0; reference < partner; ++reference) {
+      const PairCandidate pair = matchPair(frames[reference], frames[partner]);
+      if (partner == latest) most_shared = std::max(most_shared, static_cast<int>(pair.ids.size()));
+      if (static_cast<int>(pair.ids.size()) < min_shared) continue;
+      if (partner == latest) most_parallax = std::max(most_parallax, pair.mean_parallax);
+      if (pair.mean_parallax < options.min_parallax) continue;
+      Eigen::Matrix3d R_rel;
+      Eigen::Vector3d t_rel;
+      double translation_parallax = 0.0;
+      std::string why;
+      if (!relativePose(pair, options, &R_rel, &t_rel, &translation_parallax, &why)) {
+        if (five_point_why.empty()) five_point_why = why;
+        if (++pairs_tried >= options.max_pairs_tried) break;
+        continue;
+      }
+      if (solveFromPair(frames, reference, partner, R_rel, t_rel, options, result, &why)) {
+        if (result->first_frame == 0) {
+          result->pair_parallax = pair.mean_parallax;
+          result->pair_translation_parallax = translation_parallax;
+        }
+        return true;
+      }
+      if (first_why.empty()) first_why = why;
+      if (++pairs_tried >= options.max_pairs_tried) break;
+    }
+    if (!options.pair_inside_window || pairs_tried >= options.max_pairs_tried) break;
+  }
+  std::ostringstream out;
+  if (!first_why.empty())
+    out << first_why;
+  else if (most_shared < min_shared)
+    out << "too few features: at most " << most_shared << " shared with the latest frame (need "
+        << options.min_correspondences << ")";
+  else if (five_point_why.empty())
+    out << "not enough parallax: best " << most_parallax * 460.0 << " px@460, need "
+        << options.min_parallax * 460.0;
+  else
+    out << "no frame pair for five-point: " << five_point_why;
+  if (options.pair_inside_window) out << " (no pair inside the window either)";
+  *reason = out.str();
+  return false;
 }
 
 }  // namespace e2vins

@@ -34,7 +34,7 @@ TEST(Initialization, RecoversMetricWindow) {
   ASSERT_TRUE(solveWindowSfm(features, SfmOptions(), &sfm, &reason)) << reason;
   const auto cameraPosition = [&](int k) { return w.truth[k].p + w.truth[k].R * w.t_bc; };
   const double true_scale =
-      (cameraPosition(sfm.latest_frame) - cameraPosition(sfm.reference_frame)).norm();
+      (cameraPosition(sfm.partner_frame) - cameraPosition(sfm.reference_frame)).norm();
   const double scale_error = std::abs(result.scale / true_scale - 1.0);
   const double length_error = std::abs(pathLength(result.p_wb) / pathLength(truth.p_wb) - 1.0);
 

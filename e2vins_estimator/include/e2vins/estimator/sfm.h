@@ -27,6 +27,12 @@ struct SfmOptions {
   // pair), solve the newest frames from the one after it on, if at least
   // this many; 0: every frame must be placed.
   int min_frames = 0;
+  // No frame qualifies with the latest: look for the pair among the other
+  // frames of the window (false: the latest must be in the pair).
+  bool pair_inside_window = true;
+  // Pairs that get as far as the five-point method, at most (each costs a
+  // relative pose and, if that succeeds, the chain through the window).
+  int max_pairs_tried = 4;
 };
 
 struct SfmResult {
@@ -40,7 +46,7 @@ struct SfmResult {
   // indices count from first_frame.
   int first_frame = 0;
   int reference_frame = -1;  // older frame of the pair (identity pose)
-  int latest_frame = -1;     // newer frame of the pair (|p_wc| = 1)
+  int partner_frame = -1;    // newer frame of the pair (|p_wc| = 1), the latest where it qualifies
   double reprojection_rms = 0.0;  // normalized units, after BA, inliers only
   int num_observations = 0;       // inlier observations used by the final BA
   double pair_parallax = 0.0;              // mean raw displacement of the pair, normalized
