@@ -10,14 +10,15 @@ namespace e2vins {
 namespace {
 
 // VINS-Fusion / DynaVINS keys of features we do not implement (loop closure,
-// GPU): known, so not warned about as typos.
+// GPU; multiple_thread: the front ends and the estimator are separate nodes,
+// and the offline runner overlaps them unless --sequential): known, so not warned about as typos.
 const char* const kIgnoredKeys[] = {
     "load_previous_pose_graph", "pose_graph_save_path", "save_image", "use_gpu", "use_gpu_acc_flow",
     "use_gpu_ceres", "pose_graph_result_path", "skip_cnt", "skip_dis", "loop_closure", "pattern_file",
     "brief_pattern_file", "fast_relocalization", "min_loop_num", "nonlinear_opt",
     "visualize_imu_forward", "visualize_camera_size", "model_type", "camera_name",
     "use_ransac", "use_dyna_init", "dyna_init_thresh", "dynamic_thresh", "extrinsicRotation",
-    "extrinsicTranslation", "ex_calib_result_path", "vins_res_path", "support_path"};
+    "extrinsicTranslation", "ex_calib_result_path", "vins_res_path", "support_path", "multiple_thread"};
 
 std::string directoryOf(const std::string& path) {
   const auto slash = path.find_last_of('/');
@@ -187,7 +188,6 @@ Config loadConfig(const std::string& yaml_path) {
   c.image_height = yaml.requireInt("image_height", 1, 100000);
   for (int i = 0; i < c.num_of_cam; ++i) c.cameras.push_back(readCamera(yaml, i, c.use_imu, config_dir));
   c.estimate_extrinsic = yaml.optionalInt("estimate_extrinsic", 0, 0, 2);
-  c.multiple_thread = yaml.optionalBool("multiple_thread", false);
 
   c.max_cnt = yaml.optionalInt("max_cnt", c.max_cnt, 1, 5000);
   c.min_dist = yaml.optionalInt("min_dist", c.min_dist, 1, 1000);

@@ -23,6 +23,7 @@
 #include <sensor_msgs/Imu.h>
 
 #include "e2vins/common/config.h"
+#include "e2vins/common/config_writer.h"
 #include "e2vins/estimator/estimator.h"
 #include "e2vins/system/pipeline.h"
 #include "e2vins/event_frontend/event_codec.h"
@@ -34,6 +35,7 @@ namespace {
 
 const char* const kUsage =
     "usage: e2vins_offline [--config] C.yaml --bag B.bag --out DIR [options]\n"
+    "       e2vins_offline [--config] C.yaml --print-config\n"
     "  the config as --config C.yaml or as the one plain argument (not both)\n"
     "  reads the config's imu_topic (not with imu: 0), image0_topic, event_topic (if set)\n"
     "  and, with num_of_cam 2 (stereo), image1_topic: cam1 images pair with cam0 ones by stamp\n"
@@ -44,12 +46,13 @@ const char* const kUsage =
     "  --duration S                 process only S seconds\n"
     "  --events-txt FILE            events from a 't x y p' text file instead of the bag\n"
     "  --dump-dynamicity DIR        one 16-bit PNG of D per frame, <t ns>.png\n"
+    "  --print-config               print the effective config (defaults included) as YAML and exit\n"
     "  --quiet                      no progress output\n"
     "  --verbose                    one line per solved frame to stderr (features, sum w, rounds, solve ms)\n";
 
 struct Options {
   std::string config, bag, out, mode, events_txt, dump_dynamicity;
-  bool deterministic = false, sequential = false, quiet = false, verbose = false;
+  bool deterministic = false, sequential = false, quiet = false, verbose = false, print_config = false;
   double start = 0.0, duration = -1.0;
 };
 
@@ -94,6 +97,7 @@ Options parseOptions(int argc, char** argv) {
     else if (arg == "--sequential") o.sequential = true;
     else if (arg == "--quiet") o.quiet = true;
     else if (arg == "--verbose") o.verbose = true;
+    else if (arg == "--print-config") o.print_config = true;
     else if (arg == "--help" || arg == "-h") {
       std::cout << kUsage;
       std::exit(0);
@@ -110,6 +114,7 @@ Options parseOptions(int argc, char** argv) {
     o.config = positional;
   }
   if (o.config.empty()) usageError("a config file is required (C.yaml or --config C.yaml)");
+  if (o.print_config) return o;
   if (o.bag.empty()) usageError("--bag is required");
   if (o.out.empty()) usageError("--out is required");
   return o;
@@ -222,13 +227,17 @@ int main(int argc, char** argv) {
     std::cerr << "e2vins_offline: " << e.what() << "\n";
     return 1;
   }
+  for (const std::string& warning : config.warnings) std::cerr << "e2vins_offline: warning: " << warning << "\n";
+  if (options.print_config) {
+    std::cout << e2vins::configToYaml(config);
+    return 0;
+  }
   if (const std::string reason = e2vins::unsupportedConfigReason(config); !reason.empty()) {
     std::cerr << "e2vins_offline: " << reason << "\n";
     return 1;
   }
   // Events from a text file stand in for an event topic.
   if (!options.events_txt.empty() && config.event_topic.empty()) config.event_topic = "file:" + options.events_txt;
-  for (const std::string& warning : config.warnings) std::cerr << "e2vins_offline: warning: " << warning << "\n";
 
   rosbag::Bag bag;
   try {

@@ -12,3 +12,8 @@ set_tests_properties(offline_junction_init PROPERTIES LABELS "integration;slow")
 add_test(NAME offline_stereo_vo
          COMMAND /bin/bash ${CMAKE_CURRENT_SOURCE_DIR}/run_stereo_vo.sh ${PROJECT_SOURCE_DIR} ${CATKIN_DEVEL_PREFIX})
 set_tests_properties(offline_stereo_vo PROPERTIES LABELS "integration;slow")
+
+# --print-config writes a config that loads back and prints itself unchanged.
+add_test(NAME offline_print_config
+         COMMAND /bin/bash ${CMAKE_CURRENT_SOURCE_DIR}/run_print_config.sh ${PROJECT_SOURCE_DIR} ${CATKIN_DEVEL_PREFIX})
+set_tests_properties(offline_print_config PROPERTIES LABELS "integration")

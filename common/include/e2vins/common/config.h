@@ -58,7 +58,6 @@ struct Config {
   int image_height = 0;
   std::vector<CameraConfig> cameras;  // num_of_cam entries
   int estimate_extrinsic = 0;    // 0 fixed, 1 refine, 2 calibrate from scratch
-  bool multiple_thread = false;
 
   // feature tracker
   int max_cnt = 150;
