@@ -8,6 +8,12 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+# CI builds with warnings as errors (make WERROR=ON); a user's newer compiler
+# with new warnings still builds.
+option(E2VINS_WERROR "Treat compiler warnings as errors" OFF)
+if(E2VINS_WERROR)
+  add_compile_options(-Werror)
+endif()
 
 option(E2VINS_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 if(E2VINS_SANITIZE)

@@ -8,7 +8,10 @@ REPO := $(abspath .)
 BUILD_DIR ?= $(REPO)/build
 VENV := $(REPO)/.venv
 JOBS ?= 2
-CMAKE_FLAGS := -DCMAKE_BUILD_TYPE=Release -DPYTHON_EXECUTABLE=/usr/bin/python3 -DCATKIN_ENABLE_TESTING=ON
+# WERROR=ON: compiler warnings fail the build (CI sets it).
+WERROR ?= OFF
+CMAKE_FLAGS := -DCMAKE_BUILD_TYPE=Release -DPYTHON_EXECUTABLE=/usr/bin/python3 -DCATKIN_ENABLE_TESTING=ON \
+  -DE2VINS_WERROR=$(WERROR)
 DEMO_DIR ?= $(REPO)/demo_output
 
 APT_PACKAGES := build-essential cmake git catkin ros-core-dev libroscpp-dev librosbag-dev libcv-bridge-dev \
