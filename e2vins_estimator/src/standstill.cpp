@@ -19,14 +19,6 @@ bool isStandstill(const ImuPreintegration& interval, const Eigen::Vector3d& gyro
   return rate.norm() < options.max_gyro_rate;
 }
 
-Eigen::Vector2d rotationalFlow(const Eigen::Vector2d& xy, const Eigen::Vector3d& omega_cam) {
-  // A static point P seen from a turning camera moves as dP/dt = -omega x P;
-  // at depth 1 (depth cancels) x = P_x / P_z gives dx/dt = dP_x - x dP_z.
-  const Eigen::Vector3d P(xy.x(), xy.y(), 1.0);
-  const Eigen::Vector3d dP = -omega_cam.cross(P);
-  return Eigen::Vector2d(dP.x() - xy.x() * dP.z(), dP.y() - xy.y() * dP.z());
-}
-
 bool ZeroVelocityFactor::Evaluate(double const* const* parameters, double* residuals, double** jacobians) const {
   for (int i = 0; i < 3; ++i) residuals[i] = parameters[0][i] * inv_sigma_;
   if (jacobians && jacobians[0]) {

@@ -67,22 +67,5 @@ TEST(Standstill, ZeroVelocityFactorResidualAndJacobian) {
   }
 }
 
-// A point at any depth seen from a camera turning at omega moves as the
-// finite difference of its projection says.
-TEST(Standstill, RotationalFlowMatchesTheProjectionOfATurningCamera) {
-  const Eigen::Vector3d omega(0.3, -0.5, 0.8);
-  for (const Eigen::Vector3d& P0 : {Eigen::Vector3d(0.4, -0.2, 3.0), Eigen::Vector3d(-1.5, 2.0, 40.0)}) {
-    auto project = [&](double t) {
-      const Eigen::Matrix3d R = Eigen::AngleAxisd(omega.norm() * t, omega.normalized()).toRotationMatrix();
-      const Eigen::Vector3d P = R.transpose() * P0;  // the camera turned by R
-      return Eigen::Vector2d(P.x() / P.z(), P.y() / P.z());
-    };
-    const double h = 1e-6;
-    const Eigen::Vector2d numeric = (project(h) - project(-h)) / (2 * h);
-    const Eigen::Vector2d analytic = rotationalFlow(project(0.0), omega);
-    EXPECT_NEAR((numeric - analytic).norm(), 0.0, 1e-7) << numeric.transpose() << " vs " << analytic.transpose();
-  }
-}
-
 }  // namespace
 }  // namespace e2vins

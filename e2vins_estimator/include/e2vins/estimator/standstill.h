@@ -25,11 +25,6 @@ struct StandstillOptions {
 bool isStandstill(const ImuPreintegration& interval, const Eigen::Vector3d& gyro_bias,
                   const std::vector<double>& track_speed_px_per_s, const StandstillOptions& options = {});
 
-// Image velocity (normalized coordinates per second) of a static point at
-// normalized position xy while the camera turns at omega_cam (camera frame):
-// what the gyroscope explains of a track's motion, whatever its depth.
-Eigen::Vector2d rotationalFlow(const Eigen::Vector2d& xy, const Eigen::Vector3d& omega_cam);
-
 // Zero-velocity update: the velocity block of a speed-bias parameter
 // [v, b_a, b_g] is zero within sigma (m/s).
 class ZeroVelocityFactor : public ceres::SizedCostFunction<3, 9> {
