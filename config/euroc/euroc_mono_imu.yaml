@@ -44,7 +44,7 @@ keyframe_parallax: 10.0 # px
 estimate_td: 0
 td: 0.0
 
-# e2vins: event-based dynamicity (DESIGN.md §4)
+# e2vins: event-based dynamicity
 event_window: 0.03
 event_momentum: 0.7
 dyn_mask_thresh: 0.9

@@ -14,7 +14,7 @@
 namespace e2vins {
 namespace {
 
-// Failure thresholds (DESIGN.md §3 "failure detection").
+// Failure-detection thresholds.
 constexpr double kMaxAccBias = 2.5;      // m/s^2
 constexpr double kMaxGyroBias = 1.0;     // rad/s
 constexpr double kMaxPositionJump = 2.0; // m between IMU prediction and solve

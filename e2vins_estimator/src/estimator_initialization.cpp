@@ -65,7 +65,7 @@ bool Estimator::tryInitialize(InitAttempt* attempt) {
     frames[k].t = window_.time(k);
     frames[k].preintegration = window_.preintegration(k);
   }
-  // The window must not initialize on moving objects (DESIGN.md §3): with
+  // The window must not initialize on moving objects: with
   // events, features whose dynamicity is above the mask threshold sit out,
   // if that dynamicity came from fully compensated maps.
   const bool use_events = config_.dynamicity_mode == DynamicityMode::kEvents && dynamicity_may_veto_;

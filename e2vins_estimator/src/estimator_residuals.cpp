@@ -136,7 +136,7 @@ WindowResiduals Estimator::windowResiduals(ResidualScope scope, FactorStore* sto
     if (!features_.usable(f, windowSize()) || f.inv_depth <= 0) continue;
     if (oldest_only && f.start_frame != 0) continue;
     const double* weight = &weights_[f.id].weight;
-    // Dynamic points are never baked into the prior (DESIGN.md §3).
+    // Dynamic points are never baked into the prior.
     if (oldest_only && *weight < config_.margin_weight_thresh) continue;
     out.inverse_depths.push_back(&f.inv_depth);
     ceres::LossFunction* loss = store->keep(new WeightedLoss(robust_loss_.get(), weight));

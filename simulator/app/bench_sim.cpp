@@ -1,4 +1,4 @@
-// bench_sim: times a 60 s ecmd-layout sequence with events (issue 3 target:
+// bench_sim: times a 60 s ecmd-layout sequence with events (target:
 // under 3 minutes on a 2-core machine). Usage: bench_sim [OUT_DIR] [DURATION].
 #include <chrono>
 #include <cstdio>

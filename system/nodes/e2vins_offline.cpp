@@ -172,7 +172,7 @@ double median(std::vector<double> values) {
   return values[values.size() / 2];
 }
 
-// The per-frame line of issue 6: how much of the window the weights keep.
+// One line per frame: how much of the window the weights keep.
 void logFrames(const std::vector<e2vins::FrameReport>& reports) {
   for (const e2vins::FrameReport& r : reports)
     if (r.pose_valid)

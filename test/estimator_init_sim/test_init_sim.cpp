@@ -1,4 +1,4 @@
-// Initialization on simulator data (issue 4): the simulator's ROS-free core
+// Initialization on simulator data: the simulator's ROS-free core
 // renders a few seconds of a level-none street drive, the KLT tracker and the
 // estimator run on it until the first initialized window, and the
 // initializer's result on that window is judged: initialized by 3 s after

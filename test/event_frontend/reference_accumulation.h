@@ -1,5 +1,5 @@
-// The motion compensation loop as it was before the blocked, prefetching one
-// (issue 25), kept for the pinhole model as the reference the optimized
+// The motion compensation loop as it was before the blocked, prefetching one,
+// kept for the pinhole model as the reference the optimized
 // MotionCompensator must match bit for bit (test) and be timed against
 // (benchmark): one event at a time, warp then vote.
 #pragma once

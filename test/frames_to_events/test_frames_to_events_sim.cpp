@@ -1,4 +1,4 @@
-// Issue 3's check of the converter: on a short simulated VIODE-layout
+// The check of the frames-to-events converter: on a short simulated VIODE-layout
 // sequence, events converted from the 20 Hz frames against the simulator's
 // own events (rendered at 500 Hz): rate within a factor of 1.5, fraction of
 // ON events within 10 % (relative); and the dynamicity map built from each
@@ -202,10 +202,10 @@ TEST_F(FramesToEventsSim, DynamicityFromConvertedEventsIsInformative) {
   std::printf("dynamicity ROC AUC over %d frames: simulator events %.3f, converted events %.3f\n",
               sequence.judged_frames, auc_truth, auc_converted);
   EXPECT_GE(sequence.judged_frames, 20);
-  EXPECT_GT(auc_truth, 0.85);     // the issue 5 target, on true events
+  EXPECT_GT(auc_truth, 0.85);     // the dynamicity map's target, on true events
   EXPECT_GE(auc_converted, auc_truth - 0.05);
   EXPECT_LT(auc_converted, auc_truth + 0.02);
-  std::printf("gap to the simulator's events: %.3f (issue target <= 0.05)\n", auc_truth - auc_converted);
+  std::printf("gap to the simulator's events: %.3f (target <= 0.05)\n", auc_truth - auc_converted);
 }
 
 }  // namespace

@@ -1,4 +1,4 @@
-# Reliability (issue 8): faulty bags through the offline runner, bad configs
+# Reliability: faulty bags through the offline runner, bad configs
 # into the runner and the three nodes. Simulator base bags are made once per
 # build tree and cached in reliability_bags/ (remade when the simulator is rebuilt).
 set(E2VINS_RELIABILITY_ENV

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Invalid configs (issue 8): the offline runner and the three nodes each stop
+"""Invalid configs: the offline runner and the three nodes each stop
 with a non-zero exit and one line naming the key and the file, before they
 subscribe to anything. Also how VINS-Fusion users start them: the config as
 the one plain argument (`rosrun e2vins e2vins_estimator_node config.yaml`),

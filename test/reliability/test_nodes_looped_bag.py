@@ -1,6 +1,6 @@
 #!/usr/bin/python3
-"""A looped bag played into feature_tracker_node and event_frontend_node
-(issue 8): both must start over when the stamps jump back and keep
+"""A looped bag played into feature_tracker_node and event_frontend_node:
+both must start over when the stamps jump back and keep
 publishing on the second pass, instead of refusing every message until the
 old time is passed again. Runs under test/ros/private_master.py; every
 process started here is stopped by PID."""

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Faulty bags through e2vins_offline (issue 8): every run exits 0, writes a
+"""Faulty bags through e2vins_offline: every run exits 0, writes a
 trajectory without NaN, counts each fault by kind in summary.json, resets
 and re-initializes where the data demands it. One simulator bag, faults
 injected by tools/fault_inject, one runner call per group of faults that

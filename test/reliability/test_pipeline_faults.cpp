@@ -1,4 +1,4 @@
-// Pipeline-level fault handling without a bag (issue 8): IMU samples and
+// Pipeline-level fault handling without a bag: IMU samples and
 // event packets with faults go straight into e2vins::Pipeline and the
 // counters of PipelineStats are checked kind by kind.
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-# End-to-end ROS test (issue 7): a fresh 12 s simulator sequence played at 1x
+# End-to-end ROS test: a fresh 12 s simulator sequence played at 1x
 # through launch/e2vins.launch; e2e_odometry_check.py checks rate and ATE.
 # The sequence (~165 MB) is made by a ctest fixture before the rostest and
 # removed after it; `ctest -R rostest_e2e_sim` pulls the fixture in.

@@ -1,4 +1,4 @@
-// The alternating weight update inside the estimator (issue 6): a synthetic
+// The alternating weight update inside the estimator: a synthetic
 // window with one object moving on its own, static landmarks around, event
 // evidence high on the object; the weights must separate the two. Also the
 // estimator-level versions of "no evidence keeps w = 1" and the guard.

@@ -1,4 +1,4 @@
-# Dynamicity-map evaluation against the simulator's ground truth (issue 5):
+# Dynamicity-map evaluation against the simulator's ground truth:
 # runs the event front end on a sequence folder with the TRUE motion and
 # prints the ROC AUC of D against the motion masks. Not a ctest test.
 # bench: e2vins_dynamicity_auc

@@ -1,6 +1,6 @@
 // e2vins_dynamicity_auc: scores the event front end's dynamicity map on a
 // simulator sequence folder with the TRUE motion, separating front-end
-// quality from estimator quality (issue 5).
+// quality from estimator quality.
 //   e2vins_dynamicity_auc --seq DIR [--hint none|median|planes|tracks|tracks-median]
 //                         [--start S] [--dump DIR] [--legacy] [--smoothing A] [--spread F]
 //                         [--radius R] [--gain G] [--offset O] [--no-translation]
@@ -55,8 +55,8 @@ struct Options {
   EventFrontendParams params;
 };
 
-// The map as it was before the spatial and temporal refinements (issue 5
-// baseline), for comparison: per-pixel metric only.
+// The map as it was before the spatial and temporal refinements, the
+// baseline for comparison: per-pixel metric only.
 EventFrontendParams legacyParams() {
   EventFrontendParams p;
   p.temporal_smoothing = 0.0;

@@ -1,4 +1,4 @@
-# libFuzzer targets (issue 8). Only a clang build makes them, and only on
+# libFuzzer targets. Only a clang build makes them, and only on
 # request (EXCLUDE_FROM_ALL): tools/bench/fuzz.sh configures a clang tree and
 # builds exactly these. The code under test is compiled into each target so
 # that it carries the fuzzer's coverage instrumentation.

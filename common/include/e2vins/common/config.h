@@ -1,5 +1,5 @@
 // The one validated configuration of E2-VINS, read from a VINS-Fusion style
-// YAML file (%YAML:1.0, cv::FileStorage) plus the e2vins keys of DESIGN.md §4.
+// YAML file (%YAML:1.0, cv::FileStorage) plus the e2vins keys.
 // Built once at start-up and passed down explicitly; never a global.
 #pragma once
 
@@ -17,7 +17,7 @@
 namespace e2vins {
 
 enum class DynamicityMode { kOff, kResidual, kEvents };
-// How acc_n, gyr_n, acc_w, gyr_w are meant (DESIGN.md §4). A VINS-format
+// How acc_n, gyr_n, acc_w, gyr_w are meant. A VINS-format
 // config means VINS-Fusion's per-sample values unless it says otherwise.
 enum class ImuNoiseConvention { kPerSample, kContinuous };
 const char* toString(DynamicityMode mode);
@@ -98,15 +98,15 @@ struct Config {
   // readout time of one image (s), 0 for a global shutter.
   double rolling_shutter_readout = 0.0;
 
-  // --- e2vins keys (DESIGN.md §4) ---
+  // --- e2vins keys ---
   std::string event_topic;        // empty: no events
   std::string event_calib_file;   // resolved; defaults to cam0's
   std::shared_ptr<const CameraModel> event_camera;  // model of event_calib
   double event_window = 0.03;
   double event_momentum = 0.7;
-  double dyn_mask_thresh = 0.9;  // only near-certain motion keeps new corners out (issue 6)
+  double dyn_mask_thresh = 0.9;  // only near-certain motion keeps new corners out
   DynamicityMode dynamicity_mode = DynamicityMode::kEvents;
-  double lambda_static = 0.3;  // tuned on ecmd/viode high and none (issue 6)
+  double lambda_static = 0.3;  // tuned on the simulator's ecmd/viode sequences at levels high and none
   double lambda_event = 4.0;
   double lambda_momentum = 0.1;
   int alternating_max_iter = 3;

@@ -1,4 +1,4 @@
-// Visual-inertial alignment (DESIGN.md §3): ties the up-to-scale SfM window
+// Visual-inertial alignment: ties the up-to-scale SfM window
 // to the preintegrated IMU: gyroscope bias, per-frame velocities, gravity and
 // metric scale by linear least squares, gravity refined on its tangent space.
 #pragma once

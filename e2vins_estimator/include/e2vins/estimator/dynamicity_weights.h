@@ -1,4 +1,4 @@
-// Step (b) of the alternating optimization (DESIGN.md §3): with the states
+// Step (b) of the alternating optimization: with the states
 // fixed, each feature's weight minimizes
 //   w^2 S + λs (1 - w)^2 + λe (w - (1 - d))^2 + λm n (w - w_prev)^2,  w in [0, 1]
 // in closed form, and a guard keeps the weights from collapsing.
@@ -63,7 +63,7 @@ struct WeightRoundOutcome {
 WeightRoundOutcome applyWeightRound(const WeightRound& round, const Config& config, bool frame_has_events,
                                     std::map<int64_t, FeatureWeightState>* weights);
 
-// The stopping rule of the alternation (DESIGN.md §3): solve again only if
+// The stopping rule of the alternation: solve again only if
 // the weights of solved features moved and the round still gained more than
 // 1 - alternating_converge of its cost.
 bool solveAgain(const WeightRound& round, const WeightRoundOutcome& outcome, const Config& config);

@@ -1,4 +1,4 @@
-// Sliding-window monocular visual-inertial estimator (DESIGN.md §3): a
+// Sliding-window monocular visual-inertial estimator: a
 // window of window_size + 1 frames with IMU preintegrations between them,
 // visual initialization when the window is first full (before that, frames
 // are kept about 0.2 s apart so the window spans ~2 s), then per frame a
@@ -44,7 +44,7 @@
 
 namespace e2vins {
 
-// Per-feature dynamicity weight state (DESIGN.md §3). The reprojection
+// Per-feature dynamicity weight state. The reprojection
 // residuals of feature i enter the cost as weight_i^2 * rho(|r|^2). Entries
 // are created when a feature enters the window, erased when it leaves.
 struct FeatureWeightState {

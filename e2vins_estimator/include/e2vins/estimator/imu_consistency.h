@@ -1,4 +1,4 @@
-// IMU-vs-vision consistency for failure detection (DESIGN.md §3). An IMU
+// IMU-vs-vision consistency for failure detection. An IMU
 // fault (an accelerometer or gyroscope glitch) does not show in the IMU
 // factors after a solve: their information is so much larger than that of
 // the robustly weighted reprojections that the solver follows the IMU and

@@ -1,4 +1,4 @@
-// Correction of the stated IMU noise from the data (DESIGN.md §4): a
+// Correction of the stated IMU noise from the data: a
 // variance-component estimate (Helmert) from each solved window. If the
 // stated covariance is right, the IMU residuals' chi-square at the solution
 // equals their redundancy (dims minus what the states absorb); their ratio

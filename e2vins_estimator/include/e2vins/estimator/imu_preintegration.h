@@ -1,5 +1,5 @@
 // On-manifold IMU preintegration between two keyframes (midpoint rule), with
-// covariance propagation and first-order bias Jacobians (DESIGN.md §3).
+// covariance propagation and first-order bias Jacobians.
 #pragma once
 
 #include <vector>
@@ -12,7 +12,7 @@
 
 namespace e2vins {
 
-// IMU noise in one of two conventions (DESIGN.md §4).
+// IMU noise in one of two conventions.
 // Continuous densities (Kalibr): over a step dt the averaged accelerometer
 // (gyroscope) noise has variance acc_n^2 / dt and the biases walk by
 // acc_w^2 * dt, independent of the IMU rate.

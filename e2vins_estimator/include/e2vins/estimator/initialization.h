@@ -1,4 +1,4 @@
-// Monocular visual-inertial initialization (DESIGN.md §3): visual SfM on the
+// Monocular visual-inertial initialization: visual SfM on the
 // window (five-point on a frame pair with enough parallax, triangulation, PnP
 // of the other frames, global BA), then visual-inertial alignment (gyro bias,
 // velocities, gravity, metric scale by linear least squares, gravity refined

@@ -1,4 +1,4 @@
-// The frame states of the estimator's window (DESIGN.md §3): per slot the
+// The frame states of the estimator's window: per slot the
 // frame time, the pose and speed/bias blocks the solver estimates, the
 // standstill flag and the IMU preintegration from the previous slot.
 // Slots 0..newest() are filled; the capacity is window_size + 1.

@@ -1,6 +1,6 @@
 // A robust kernel scaled by a feature's dynamicity weight squared:
 //   rho_w(s) = w^2 rho(s),
-// the visual term of the dynamicity-adaptive objective (DESIGN.md §3). The
+// the visual term of the dynamicity-adaptive objective. The
 // weight is read through a pointer at every evaluation, so the estimator can
 // update it between solves without rebuilding the problem.
 #pragma once

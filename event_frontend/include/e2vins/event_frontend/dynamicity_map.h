@@ -1,4 +1,4 @@
-// Event-based dynamicity map (DESIGN.md §3), refined in three steps.
+// Event-based dynamicity map, refined in three steps.
 //
 // 1. Per-pixel evidence. After compensation the static world is sharp and
 //    its events are spread over the whole window, so at a static pixel the

@@ -1,7 +1,7 @@
 // The event front end for one event camera: buffers events and gyroscope
 // samples, and per frame time t_k motion-compensates the events of
 // (t_k - event_window, t_k] and turns them into count, mean-time and
-// dynamicity images (DESIGN.md §3). ROS-free; the node and the offline runner
+// dynamicity images. ROS-free; the node and the offline runner
 // feed it the same way.
 #pragma once
 

@@ -1,5 +1,5 @@
 // Recent gyroscope samples and their integration into body rotations
-// R(t_end <- t) for the centres of small time bins (DESIGN.md §3: one
+// R(t_end <- t) for the centres of small time bins (one
 // rotation per bin, not per event).
 #pragma once
 

@@ -1,4 +1,4 @@
-// IMU-assisted motion compensation of events (DESIGN.md §3): each event's
+// IMU-assisted motion compensation of events: each event's
 // undistorted bearing (per-pixel table from CameraModel::lift) is moved to
 // the frame time with its time bin's camera motion and reprojected through
 // the camera model, distortion included, so the result lives in the same

@@ -1,4 +1,4 @@
-// KLT feature tracker for one camera (DESIGN.md §3 "Feature tracking").
+// KLT feature tracker for one camera.
 // ROS-free: takes a grayscale cv::Mat, returns an e2vins::FeatureFrame.
 #pragma once
 

@@ -1,6 +1,5 @@
-// Finds the cam0 features of a frame in the cam1 image of the same instant
-// (DESIGN.md §3 "Feature tracking", stereo). ROS-free: two grayscale
-// cv::Mats and the cam0 FeatureFrame in, cam1 observations out.
+// Finds the cam0 features of a frame in the cam1 image of the same instant.
+// ROS-free: two grayscale cv::Mats and the cam0 FeatureFrame in, cam1 observations out.
 #pragma once
 
 #include <cstddef>

@@ -1,4 +1,4 @@
-// The files a run writes (DESIGN.md §4): trajectory_tum.txt, timing.csv,
+// The files a run writes: trajectory_tum.txt, timing.csv,
 // weights.csv, vio.csv (VINS-Fusion's layout), optional dynamicity PNGs, and
 // summary.json at the end. Shared by the estimator node and the offline runner.
 #pragma once
