@@ -138,8 +138,7 @@ bool FeatureTracker::undistort(const cv::Point2f& pixel, cv::Point2d* normalized
   return true;
 }
 
-std::vector<FeatureTracker::Track> FeatureTracker::followTracks(
-    const std::vector<cv::Mat>& pyramid) const {
+std::vector<FeatureTracker::Track> FeatureTracker::followTracks(const std::vector<cv::Mat>& pyramid) {
   std::vector<Track> survivors;
   if (tracks_.empty() || prev_pyramid_.empty()) return survivors;
 
@@ -165,19 +164,26 @@ std::vector<FeatureTracker::Track> FeatureTracker::followTracks(
 
   survivors.reserve(tracks_.size());
   for (size_t i = 0; i < tracks_.size(); ++i) {
-    if (!status[i] || !insideImage(cur_pts[i], width_, height_)) continue;
+    if (!status[i] || !insideImage(cur_pts[i], width_, height_)) {
+      ++losses_.no_match;
+      continue;
+    }
     if (flow_back_) {
-      if (!back_status[i]) continue;
       const cv::Point2f d = back_pts[i] - prev_pts[i];
-      if (d.x * d.x + d.y * d.y > kForwardBackwardTolerance * kForwardBackwardTolerance) continue;
+      if (!back_status[i] || d.x * d.x + d.y * d.y > kForwardBackwardTolerance * kForwardBackwardTolerance) {
+        ++losses_.failed_flow_back;
+        continue;
+      }
     }
     Track tr = tracks_[i];
     refineMatch(prev_pyramid_[0], pyramid[0], prev_pts[i], &cur_pts[i], &tr);
-    if (!insideImage(cur_pts[i], width_, height_)) continue;
     tr.prev_pixel = tr.pixel;
     tr.prev_normalized = tr.normalized;
     tr.pixel = cur_pts[i];
-    if (!undistort(tr.pixel, &tr.normalized)) continue;
+    if (!insideImage(tr.pixel, width_, height_) || !undistort(tr.pixel, &tr.normalized)) {
+      ++losses_.no_match;
+      continue;
+    }
     ++tr.length;
     survivors.push_back(tr);
   }
@@ -211,7 +217,7 @@ void FeatureTracker::refineMatch(const cv::Mat& prev, const cv::Mat& next, const
   track->anchor_warp = Eigen::Matrix2f::Identity();
 }
 
-void FeatureTracker::rejectByFundamentalMatrix(std::vector<Track>* tracks) const {
+void FeatureTracker::rejectByFundamentalMatrix(std::vector<Track>* tracks) {
   if (f_threshold_ <= 0.0 || tracks->size() < 8) return;
   const double cx = 0.5 * width_, cy = 0.5 * height_;
   std::vector<cv::Point2f> prev_virtual, cur_virtual;
@@ -243,6 +249,7 @@ void FeatureTracker::rejectByFundamentalMatrix(std::vector<Track>* tracks) const
   for (size_t i = 0; i < tracks->size(); ++i) {
     if (inlier[i]) (*tracks)[kept++] = (*tracks)[i];
   }
+  losses_.off_epipolar += tracks->size() - kept;
   tracks->resize(kept);
 }
 
@@ -268,7 +275,7 @@ void FeatureTracker::rejectSelfMoving(const Eigen::Matrix3d& rotation, std::vect
     }
     if (tr.self_motion > kSelfMotionDrop) {
       moving->push_back(tr.pixel);
-      ++dropped_as_moving_;
+      ++losses_.moving_against_camera;
       continue;
     }
     (*tracks)[kept++] = tr;
@@ -276,7 +283,7 @@ void FeatureTracker::rejectSelfMoving(const Eigen::Matrix3d& rotation, std::vect
   tracks->resize(kept);
 }
 
-void FeatureTracker::cullCrowded(std::vector<Track>* tracks) const {
+void FeatureTracker::cullCrowded(std::vector<Track>* tracks) {
   // Longest-lived tracks claim their neighbourhood first; a younger track
   // closer than min_dist to an older one is dropped (ties keep the older id).
   // Exact distances, less the slack of the whole-pixel mask circles new
@@ -295,6 +302,7 @@ void FeatureTracker::cullCrowded(std::vector<Track>* tracks) const {
     });
     if (!crowded) kept.push_back(tr);
   }
+  losses_.crowded += tracks->size() - kept.size();
   *tracks = std::move(kept);
 }
 

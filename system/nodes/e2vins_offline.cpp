@@ -384,7 +384,14 @@ int main(int argc, char** argv) {
   summary.set("time_to_initialize_s", stats.initialized ? stats.init_t - stats.first_frame_t : -1.0);
   summary.set("init_attempts", static_cast<int64_t>(stats.init_attempts));
   summary.set("init_refused_by_first_solve", static_cast<int64_t>(stats.init_refused_by_first_solve));
-  summary.set("tracks_dropped_as_moving", static_cast<int64_t>(stats.tracks_dropped_as_moving));
+  summary.set("tracks_dropped_as_moving", static_cast<int64_t>(stats.track_losses.moving_against_camera));
+  e2vins::JsonObject losses;
+  losses.set("no_match", static_cast<int64_t>(stats.track_losses.no_match));
+  losses.set("failed_flow_back", static_cast<int64_t>(stats.track_losses.failed_flow_back));
+  losses.set("crowded", static_cast<int64_t>(stats.track_losses.crowded));
+  losses.set("off_epipolar", static_cast<int64_t>(stats.track_losses.off_epipolar));
+  losses.set("moving_against_camera", static_cast<int64_t>(stats.track_losses.moving_against_camera));
+  summary.set("tracks_lost", losses);
   summary.set("frames_at_rest", static_cast<int64_t>(stats.frames_at_rest));
   summary.set("imu_noise_sigma_scale", stats.imu_noise_sigma_scale);
   summary.set("td_s", stats.td);

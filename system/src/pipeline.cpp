@@ -368,7 +368,7 @@ void Pipeline::processImage(const PendingImage& image) {
     return;
   }
   report.timing.tracker_ms = millisecondsSince(tracker_start);
-  stats_.tracks_dropped_as_moving = tracker_->tracksDroppedAsMoving();
+  stats_.track_losses = tracker_->trackLosses();
   if (events_) events_->annotateFeatures(event_result, &frame);
   frame.dynamicity_may_veto = map_may_veto;
   if (!tracker_->publishThisFrame()) return;

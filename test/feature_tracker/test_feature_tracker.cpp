@@ -184,8 +184,11 @@ TEST(FeatureTracker, ForwardBackwardCheckRejectsChangedPatch) {
     const FeatureFrame f1 = tracker.track(0.05, to8u(next));
     const auto after = byId(f1);
     const bool survived = after.count(victim->id) > 0;
+    const uint64_t failed_back = tracker.trackLosses().failed_flow_back;
+    EXPECT_EQ(tracker.trackLosses().off_epipolar, 0u);
     if (flow_back) {
       EXPECT_FALSE(survived) << "changed patch passed the forward-backward check";
+      EXPECT_GE(failed_back, 1u) << "the lost track is counted as failing the backward match";
       // Features away from the patch all pass it.
       for (const FeatureObservation& f : f0.features) {
         if (std::hypot(f.u - victim->u, f.v - victim->v) > 40) {
@@ -195,6 +198,7 @@ TEST(FeatureTracker, ForwardBackwardCheckRejectsChangedPatch) {
     } else {
       // Without the check the forward track alone does not notice.
       EXPECT_TRUE(survived) << "test premise: plain KLT keeps the changed patch";
+      EXPECT_EQ(failed_back, 0u);
     }
   }
 }
@@ -213,6 +217,7 @@ TEST(FeatureTracker, FeaturesLeavingTheImageAreDropped) {
     }
   }
   EXPECT_GT(near_edge, 0u);
+  EXPECT_GE(tracker.trackLosses().no_match, near_edge) << "tracks that left count as no match";
   for (const FeatureObservation& f : f1.features) {
     EXPECT_GE(f.u, 1.0);
     EXPECT_LT(f.u, 751.0);
@@ -290,6 +295,7 @@ TEST(FeatureTracker, OlderTracksWinTheSpacing) {
     prev = now;
   }
   EXPECT_GT(young_culled, 0u) << "test premise: band features came close to the static ones";
+  EXPECT_GE(tracker.trackLosses().crowded, young_culled) << "culled tracks count as crowded";
   std::printf("  younger tracks culled by spacing: %zu, older kept: %zu\n", young_culled, old_ids.size());
 }
 
@@ -401,6 +407,7 @@ TEST(FeatureTracker, FundamentalMatrixRejectsIndependentMotion) {
     object.viewF(0, 3.0 * t)(obj).copyTo(img(obj));
     return to8u(img);
   };
+  uint64_t off_epipolar = 0;
   auto countKept = [&](double f_threshold, size_t* object_total, size_t* object_kept,
                        size_t* static_total, size_t* static_kept) {
     Config config = makeTrackerConfig();
@@ -410,6 +417,7 @@ TEST(FeatureTracker, FundamentalMatrixRejectsIndependentMotion) {
     FeatureTracker tracker(config, 0);
     const FeatureFrame f0 = tracker.track(0.0, render(0.0));
     const auto after = byId(tracker.track(0.05, render(1.0)));
+    off_epipolar = tracker.trackLosses().off_epipolar;
     *object_total = *object_kept = *static_total = *static_kept = 0;
     const int clear = 14;  // away from layer and object edges
     const cv::Rect inner(box.x + clear, box.y + clear, box.width - 2 * clear, box.height - 2 * clear);
@@ -430,11 +438,13 @@ TEST(FeatureTracker, FundamentalMatrixRejectsIndependentMotion) {
   countKept(0.0, &object_total, &object_kept, &static_total, &static_kept);
   ASSERT_GE(object_total, 10u);
   EXPECT_EQ(object_kept, object_total) << "test premise: KLT alone follows the object";
+  EXPECT_EQ(off_epipolar, 0u);
   countKept(1.0, &object_total, &object_kept, &static_total, &static_kept);
   std::printf("  F-RANSAC: object %zu/%zu kept, static %zu/%zu kept\n", object_kept, object_total,
               static_kept, static_total);
   EXPECT_EQ(object_kept, 0u);
   EXPECT_GE(static_kept, static_total * 95 / 100);
+  EXPECT_GE(off_epipolar, object_total) << "the object's tracks count as off the epipolar lines";
 }
 
 TEST(FeatureTracker, TrackImageOnlyWhenRequested) {

@@ -36,6 +36,16 @@ done
 echo "offline e2e: overlapped and --sequential runs identical (mode off; mode events on level high)"
 grep -q '"initialized": true' "$WORK/run_a/summary.json" || { echo "FAIL: not initialized"; cat "$WORK/run_a/summary.json"; exit 1; }
 init=$(sed -nE 's/.*"time_to_initialize_s": ([0-9.e+-]+).*/\1/p' "$WORK/run_a/summary.json")
+# Tracks end on a moving camera: every cause is counted, and some tracks end.
+"$REPO/.venv/bin/python" - "$WORK/run_a/summary.json" <<'PY' || exit 1
+import json, sys
+lost = json.load(open(sys.argv[1]))["tracks_lost"]
+causes = ["no_match", "failed_flow_back", "crowded", "off_epipolar", "moving_against_camera"]
+missing = [c for c in causes if not isinstance(lost.get(c), int) or lost[c] < 0]
+if missing or sum(lost.values()) == 0:
+    sys.exit("FAIL: summary.json tracks_lost %s (missing or all zero: %s)" % (lost, missing))
+print("offline e2e: tracks lost by cause %s" % lost)
+PY
 "$REPO/tools/evaluate" --out "$WORK/eval" --gt "$WORK/seq/groundtruth.txt" --no-plots "$WORK/run_a" >/dev/null
 ate=$("$REPO/.venv/bin/python" - "$WORK/eval/results.json" <<'PY'
 import json, sys

@@ -19,6 +19,15 @@
 
 namespace e2vins {
 
+// Tracks ended, by cause.
+struct TrackLosses {
+  uint64_t no_match = 0;          // KLT found no match inside the image
+  uint64_t failed_flow_back = 0;  // the backward match missed the start
+  uint64_t crowded = 0;           // too close to an older track, or beyond max_cnt
+  uint64_t off_epipolar = 0;      // outside the fundamental matrix's consensus
+  uint64_t moving_against_camera = 0;  // the motion check before initialization
+};
+
 class FeatureTracker {
  public:
   // Reads max_cnt, min_dist, F_threshold, flow_back, freq, show_track,
@@ -43,8 +52,10 @@ class FeatureTracker {
   FeatureFrame track(double t, const cv::Mat& gray, const cv::Mat* dynamicity = nullptr,
                      const Eigen::Matrix3d* rotation_since_published = nullptr);
 
-  // Tracks dropped so far for moving against the camera's own motion.
-  uint64_t tracksDroppedAsMoving() const { return dropped_as_moving_; }
+  // Why tracks have ended so far (reset() forgets tracks without counting
+  // them): where initialization waits, these say whether occlusion, the
+  // image border, the epipolar test or the motion check shortens the tracks.
+  const TrackLosses& trackLosses() const { return losses_; }
 
   // Whether the frame of the last track() call is due for publishing
   // (about `freq` Hz; every frame when freq is 0).
@@ -84,13 +95,13 @@ class FeatureTracker {
                    Track* track) const;
 
   void validateInput(double t, const cv::Mat& gray, const cv::Mat* dynamicity) const;
-  std::vector<Track> followTracks(const std::vector<cv::Mat>& pyramid) const;
-  void rejectByFundamentalMatrix(std::vector<Track>* tracks) const;
+  std::vector<Track> followTracks(const std::vector<cv::Mat>& pyramid);
+  void rejectByFundamentalMatrix(std::vector<Track>* tracks);
   // Drops the tracks that keep moving against the camera's rotation-known
   // motion; their pixels go to *moving for the corner search to avoid.
   void rejectSelfMoving(const Eigen::Matrix3d& rotation, std::vector<Track>* tracks,
                         std::vector<cv::Point2f>* moving);
-  void cullCrowded(std::vector<Track>* tracks) const;
+  void cullCrowded(std::vector<Track>* tracks);
   void seedNewCorners(const cv::Mat& gray, const cv::Mat* dynamicity, const std::vector<cv::Point2f>& moving,
                       std::vector<Track>* tracks);
   // Undistorted normalized coordinates; false for a ray the normalized plane
@@ -116,7 +127,7 @@ class FeatureTracker {
   CornerDetector corner_detector_;
   std::vector<cv::Point2f> corners_;    // reused: the new corners of a frame
   std::vector<Track> tracks_;
-  uint64_t dropped_as_moving_ = 0;
+  TrackLosses losses_;
   double prev_t_ = 0.0;
   bool has_prev_ = false;
   int64_t next_id_ = 0;

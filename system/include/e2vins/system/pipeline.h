@@ -18,6 +18,7 @@
 #include "e2vins/common/input_checks.h"
 #include "e2vins/common/types.h"
 #include "e2vins/event_frontend/gyro_history.h"
+#include "e2vins/feature_tracker/feature_tracker.h"
 #include "e2vins/system/motion_snapshot.h"
 #include "e2vins/system/pipeline_outputs.h"
 #include "e2vins/system/track_lifetimes.h"
@@ -95,7 +96,7 @@ struct PipelineStats {
   bool initialized = false;
   double first_frame_t = -1.0, init_t = -1.0;
   uint64_t init_attempts = 0, init_refused_by_first_solve = 0;
-  uint64_t tracks_dropped_as_moving = 0;  // by the tracker's motion check before initialization
+  TrackLosses track_losses;               // cam0 tracker's, by cause
   uint64_t frames_at_rest = 0;            // standstill frames (zero-velocity updates)
   double imu_noise_sigma_scale = 1.0;     // latest correction of the stated IMU noise sigma
   double td = 0.0;                        // latest camera-IMU time offset (s)
