@@ -88,9 +88,8 @@ class EventFrontendNode {
   void onEvents(const topic_tools::ShapeShifter::ConstPtr& msg) {
     if (refused_) return;
     if (!type_checked_) {
-      EventMessageKind kind;
       std::string error;
-      if (!recognizeEventArrayType(msg->getDataType(), msg->getMD5Sum(), &kind, &error)) {
+      if (!recognizeEventArrayType(msg->getDataType(), msg->getMD5Sum(), &kind_, &error)) {
         ROS_ERROR("%s: %s (ignoring this topic)", config_.event_topic.c_str(), error.c_str());
         refused_ = true;
         return;
@@ -100,7 +99,7 @@ class EventFrontendNode {
     const std::vector<uint8_t> bytes = rawBytes(*msg);
     EventPacket packet;
     std::string error;
-    if (!decodeEventPacket(bytes.data(), bytes.size(), &packet, &error)) {
+    if (!decoder_.decode(kind_, bytes.data(), bytes.size(), &packet, &error)) {
       if (bad_packets_++ == 0) ROS_ERROR("%s: %s", config_.event_topic.c_str(), error.c_str());
       return;
     }
@@ -201,6 +200,8 @@ class EventFrontendNode {
   ros::Time last_frame_stamp_;
   std::string frame_id_ = "event_camera";
   bool type_checked_ = false, refused_ = false, events_seen_ = false, warned_no_events_ = false;
+  EventMessageKind kind_ = EventMessageKind::kDvs;  // of the event topic, known after its first message
+  EventMessageDecoder decoder_;
   double first_frame_wall_ = 0.0;
   uint64_t bad_packets_ = 0;
 };

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <cstring>
 
+#include "ros_wire.h"
+
 namespace e2vins {
 namespace {
 
@@ -33,70 +35,29 @@ const char* packageOf(EventMessageKind kind) {
     case EventMessageKind::kDvs: return "dvs_msgs";
     case EventMessageKind::kDvRos: return "dv_ros_msgs";
     case EventMessageKind::kProphesee: return "prophesee_event_msgs";
+    case EventMessageKind::kEventCameraPacket: return "event_camera_msgs";
   }
   return "dvs_msgs";
 }
 
-class Writer {
- public:
-  explicit Writer(std::vector<uint8_t>* out) : out_(out) {}
-  template <typename T>
-  void put(T value) {
-    const size_t at = out_->size();
-    out_->resize(at + sizeof(T));
-    std::memcpy(out_->data() + at, &value, sizeof(T));  // ROS 1 wire format is little-endian
-  }
-  void putTime(double t) {
-    // ROS time is unsigned 32-bit seconds: clamp, since casting anything
-    // outside that range (or NaN) is undefined behaviour.
-    if (!(t >= 0.0)) t = 0.0;
-    if (t > 4294967295.0) t = 4294967295.0;
-    const double sec = std::floor(t);
-    uint32_t nsec = static_cast<uint32_t>(std::llround((t - sec) * 1e9));
-    uint32_t whole = static_cast<uint32_t>(sec);
-    if (nsec >= 1000000000u) {
-      nsec -= 1000000000u;
-      ++whole;
-    }
-    put<uint32_t>(whole);
-    put<uint32_t>(nsec);
-  }
+const std::string kEventCameraPacketDefinition =
+    "Header header\n"
+    "uint32 height\n"
+    "uint32 width\n"
+    "uint64 seq\n"
+    "uint64 time_base\n"
+    "string encoding\n"
+    "bool is_bigendian\n"
+    "uint8[] events\n"
+    "\n"
+    "================================================================================\n"
+    "MSG: std_msgs/Header\n"
+    "uint32 seq\n"
+    "time stamp\n"
+    "string frame_id\n";
 
- private:
-  std::vector<uint8_t>* out_;
-};
-
-class Reader {
- public:
-  Reader(const uint8_t* data, size_t size) : data_(data), size_(size) {}
-  size_t remaining() const { return size_ - offset_; }
-  template <typename T>
-  bool get(T* value) {
-    if (remaining() < sizeof(T)) return false;
-    std::memcpy(value, data_ + offset_, sizeof(T));
-    offset_ += sizeof(T);
-    return true;
-  }
-  bool getTime(double* t) {
-    uint32_t sec = 0, nsec = 0;
-    if (!get(&sec) || !get(&nsec)) return false;
-    *t = sec + nsec * 1e-9;
-    return true;
-  }
-  bool getBytes(size_t n, std::string* out) {
-    if (remaining() < n) return false;
-    out->assign(reinterpret_cast<const char*>(data_ + offset_), n);
-    offset_ += n;
-    return true;
-  }
-  const uint8_t* cursor() const { return data_ + offset_; }
-  void skip(size_t n) { offset_ += n; }
-
- private:
-  const uint8_t* data_;
-  size_t size_;
-  size_t offset_ = 0;
-};
+constexpr EventMessageKind kAllKinds[] = {EventMessageKind::kDvs, EventMessageKind::kDvRos,
+                                          EventMessageKind::kProphesee, EventMessageKind::kEventCameraPacket};
 
 }  // namespace
 
@@ -105,8 +66,13 @@ const char* eventArrayDataType(EventMessageKind kind) {
     case EventMessageKind::kDvs: return "dvs_msgs/EventArray";
     case EventMessageKind::kDvRos: return "dv_ros_msgs/EventArray";
     case EventMessageKind::kProphesee: return "prophesee_event_msgs/EventArray";
+    case EventMessageKind::kEventCameraPacket: return kEventCameraPacketType;
   }
   return "dvs_msgs/EventArray";
+}
+
+const char* eventMessageMd5(EventMessageKind kind) {
+  return kind == EventMessageKind::kEventCameraPacket ? kEventCameraPacketMd5 : kEventArrayMd5;
 }
 
 const std::string& eventArrayDefinition(EventMessageKind kind) {
@@ -116,35 +82,37 @@ const std::string& eventArrayDefinition(EventMessageKind kind) {
   switch (kind) {
     case EventMessageKind::kDvRos: return dv_ros;
     case EventMessageKind::kProphesee: return prophesee;
-    default: return dvs;
+    case EventMessageKind::kEventCameraPacket: return kEventCameraPacketDefinition;
+    case EventMessageKind::kDvs: break;
   }
+  return dvs;
 }
 
 bool recognizeEventArrayType(const std::string& datatype, const std::string& md5, EventMessageKind* kind,
                              std::string* error) {
-  for (EventMessageKind candidate :
-       {EventMessageKind::kDvs, EventMessageKind::kDvRos, EventMessageKind::kProphesee}) {
+  for (EventMessageKind candidate : kAllKinds) {
     if (datatype != eventArrayDataType(candidate)) continue;
-    if (md5 != kEventArrayMd5 && md5 != "*") {
-      *error = "event topic type " + datatype + " has md5sum " + md5 + ", expected " + kEventArrayMd5;
+    const std::string expected = eventMessageMd5(candidate);
+    if (md5 != expected && md5 != "*") {
+      *error = "event topic type " + datatype + " has md5sum " + md5 + ", expected " + expected;
       return false;
     }
     *kind = candidate;
     return true;
   }
   *error = "unsupported event message type '" + datatype +
-           "' (expected dvs_msgs/EventArray, dv_ros_msgs/EventArray or prophesee_event_msgs/EventArray)";
+           "' (expected dvs_msgs/EventArray, dv_ros_msgs/EventArray, prophesee_event_msgs/EventArray or "
+           "event_camera_msgs/EventPacket)";
   return false;
 }
 
 std::vector<uint8_t> encodeEventPacket(const EventPacket& packet) {
   std::vector<uint8_t> out;
   out.reserve(4 + 8 + 4 + packet.frame_id.size() + 12 + packet.events.size() * kEventWireSize);
-  Writer w(&out);
+  wire::Writer w(&out);
   w.put<uint32_t>(packet.seq);
   w.putTime(packet.stamp);
-  w.put<uint32_t>(static_cast<uint32_t>(packet.frame_id.size()));
-  out.insert(out.end(), packet.frame_id.begin(), packet.frame_id.end());
+  w.putBytes(packet.frame_id.data(), packet.frame_id.size());
   w.put<uint32_t>(packet.height);
   w.put<uint32_t>(packet.width);
   w.put<uint32_t>(static_cast<uint32_t>(packet.events.size()));
@@ -158,7 +126,7 @@ std::vector<uint8_t> encodeEventPacket(const EventPacket& packet) {
 }
 
 bool decodeEventPacket(const uint8_t* data, size_t size, EventPacket* packet, std::string* error) {
-  Reader r(data, size);
+  wire::Reader r(data, size);
   uint32_t frame_id_length = 0, count = 0;
   if (!r.get(&packet->seq) || !r.getTime(&packet->stamp) || !r.get(&frame_id_length)) {
     *error = "event packet truncated in its header (" + std::to_string(size) + " bytes)";
@@ -190,6 +158,26 @@ bool decodeEventPacket(const uint8_t* data, size_t size, EventPacket* packet, st
     e.polarity = p[12] != 0;
   }
   return true;
+}
+
+bool EventMessageDecoder::decode(EventMessageKind kind, const uint8_t* data, size_t size, EventPacket* packet,
+                                 std::string* error) {
+  if (kind != EventMessageKind::kEventCameraPacket) return decodeEventPacket(data, size, packet, error);
+  if (!parseEventCameraPacket(data, size, &raw_, error)) return false;
+  packet->seq = raw_.header_seq;
+  packet->stamp = raw_.stamp;
+  packet->frame_id = raw_.frame_id;
+  packet->height = raw_.height;
+  packet->width = raw_.width;
+  packet->events.clear();
+  if (raw_.encoding == "evt3") {
+    evt3_.decode(raw_.events.data(), raw_.events.size(), raw_.is_bigendian, raw_.stamp, &packet->events);
+    return true;
+  }
+  if (raw_.encoding == "mono") return decodeMonoEvents(raw_, &packet->events, error);
+  *error = "event packet encoding '" + raw_.encoding + "' is not supported (evt3 or mono; trigger packets carry no "
+           "change events)";
+  return false;
 }
 
 }  // namespace e2vins

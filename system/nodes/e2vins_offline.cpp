@@ -310,6 +310,7 @@ int main(int argc, char** argv) {
   std::string event_type_error;
   std::vector<uint8_t> buffer;
   e2vins::EventPacket packet;
+  e2vins::EventMessageDecoder event_decoder;
   size_t log_lines = 0;
   for (const rosbag::MessageInstance& m : view) {
     const std::string& topic = m.getTopic();
@@ -355,7 +356,7 @@ int main(int argc, char** argv) {
       ros::serialization::OStream stream(buffer.data(), buffer.size());
       m.write(stream);
       std::string error;
-      if (!e2vins::decodeEventPacket(buffer.data(), buffer.size(), &packet, &error)) {
+      if (!event_decoder.decode(kind, buffer.data(), buffer.size(), &packet, &error)) {
         pipeline.countDrop("events_malformed_packet");
         if (log_lines++ < 20) std::cerr << "e2vins_offline: event packet dropped: " << error << "\n";
         continue;

@@ -1,1 +1,2 @@
 e2vins_add_gtest(test_event_codec SOURCES test_event_codec.cpp LIBS e2vins_event_frontend)
+e2vins_add_gtest(test_event_camera_packet SOURCES test_event_camera_packet.cpp LIBS e2vins_event_frontend)

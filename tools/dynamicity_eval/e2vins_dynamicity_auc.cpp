@@ -204,6 +204,7 @@ int run(const Options& options) {
   std::deque<PendingFrame> pending;
   std::vector<uint8_t> buffer;
   EventPacket packet;
+  EventMessageDecoder event_decoder;
 
   auto processFrame = [&](const PendingFrame& frame) {
     const double t = frame.t;
@@ -300,7 +301,7 @@ int run(const Options& options) {
       buffer.resize(m.size());
       ros::serialization::OStream stream(buffer.data(), buffer.size());
       m.write(stream);
-      if (!decodeEventPacket(buffer.data(), buffer.size(), &packet, &error)) continue;
+      if (!event_decoder.decode(kind, buffer.data(), buffer.size(), &packet, &error)) continue;
       frontend.addEvents(packet.events);
       if (!packet.events.empty()) last_event_t = std::max(last_event_t, packet.events.back().t);
     }
