@@ -25,6 +25,12 @@ if(E2VINS_SANITIZE)
   add_link_options(${E2VINS_SANITIZERS})
 endif()
 
+# Executables sit in lib/e2vins/ and the shared libraries in lib/, in the
+# devel space as in the install space: one relative RPATH serves both, so
+# installing copies the files as they are.
+set(CMAKE_BUILD_WITH_INSTALL_RPATH ON)
+set(CMAKE_INSTALL_RPATH "$ORIGIN:$ORIGIN/..")
+
 find_package(catkin REQUIRED COMPONENTS
   roscpp rosbag std_msgs sensor_msgs nav_msgs geometry_msgs visualization_msgs
   cv_bridge image_transport tf2_ros topic_tools)
@@ -50,6 +56,22 @@ add_subdirectory(e2vins_estimator)
 add_subdirectory(system)
 add_subdirectory(simulator)
 add_subdirectory(tools)
+
+# Install space (catkin_make install, or cmake --install): the nodes, the
+# offline runner and the simulator with the shared libraries they load, the
+# ground-truth node, launch files, rviz config and configs, where rosrun and
+# roslaunch look for them.
+install(TARGETS e2vins_common e2vins_feature_tracker e2vins_event_frontend e2vins_estimator e2vins_system
+                e2vins_sim_core
+        LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+        ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
+install(TARGETS feature_tracker_node event_frontend_node frames_to_events_node e2vins_estimator_node
+                e2vins_offline e2vins_sim e2vins_add_events_to_bag
+        RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(PROGRAMS scripts/groundtruth_node DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(DIRECTORY tools/groundtruth/ DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/tools/groundtruth
+        FILES_MATCHING PATTERN "*.py")
+install(DIRECTORY launch config DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
   enable_testing()

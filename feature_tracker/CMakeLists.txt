@@ -11,4 +11,3 @@ target_include_directories(feature_tracker_node SYSTEM PRIVATE ${E2VINS_ROS_INCL
 target_link_libraries(feature_tracker_node e2vins_feature_tracker ${E2VINS_ROS_LIBRARIES})
 set_target_properties(feature_tracker_node PROPERTIES
   RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
-install(TARGETS feature_tracker_node RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})

@@ -26,3 +26,8 @@ add_test(NAME launch_playback
          COMMAND /usr/bin/python3 ${E2VINS_PRIVATE_MASTER} --
                  /bin/bash -c "source ${E2VINS_DEVEL_SETUP} && /usr/bin/python3 ${E2VINS_LAUNCH_TEST_DIR}/playback_check.py")
 set_tests_properties(launch_playback PROPERTIES ENVIRONMENT "${E2VINS_LAUNCH_TEST_ENV}" TIMEOUT 180 LABELS "ros;integration")
+
+# The install space: nodes, libraries, launch files and configs found there alone.
+add_test(NAME install_space
+         COMMAND /bin/bash ${E2VINS_LAUNCH_TEST_DIR}/run_install_space.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+set_tests_properties(install_space PROPERTIES TIMEOUT 300 LABELS "ros;integration")
