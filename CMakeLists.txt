@@ -66,7 +66,7 @@ install(TARGETS e2vins_common e2vins_feature_tracker e2vins_event_frontend e2vin
         LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
         ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
 install(TARGETS feature_tracker_node event_frontend_node frames_to_events_node e2vins_estimator_node
-                e2vins_offline e2vins_sim e2vins_add_events_to_bag
+                e2vins_offline e2vins_sim
         RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(PROGRAMS scripts/groundtruth_node DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY tools/groundtruth/ DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/tools/groundtruth

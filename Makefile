@@ -19,7 +19,7 @@ APT_PACKAGES := build-essential cmake git catkin ros-core-dev libroscpp-dev libr
   libtopic-tools-dev ninja-build python3-rosbag python3-roslaunch python3-rostest python3-venv python3-pip rviz \
   python3-sensor-msgs python3-geometry-msgs python3-nav-msgs rosbash \
   libceres-dev libopencv-dev libeigen3-dev libsuitesparse-dev libgtest-dev
-PIP_PACKAGES := evo
+PIP_PACKAGES := evo catkin_lint
 
 .PHONY: all deps build test test-unit test-asan bench demo clean
 
@@ -35,7 +35,7 @@ deps:
 	  $$SUDO apt-get update -qq; \
 	  DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -qq --no-install-recommends $$missing >/dev/null; \
 	fi
-	@if ! $(VENV)/bin/python -c 'import evo, matplotlib, numpy' 2>/dev/null; then \
+	@if ! $(VENV)/bin/python -c 'import evo, matplotlib, numpy, catkin_lint' 2>/dev/null; then \
 	  echo "deps: creating $(VENV) with $(PIP_PACKAGES)"; \
 	  /usr/bin/python3 -m venv --system-site-packages $(VENV); \
 	  $(VENV)/bin/pip install -q --disable-pip-version-check $(PIP_PACKAGES); \

@@ -31,3 +31,7 @@ set_tests_properties(launch_playback PROPERTIES ENVIRONMENT "${E2VINS_LAUNCH_TES
 add_test(NAME install_space
          COMMAND /bin/bash ${E2VINS_LAUNCH_TEST_DIR}/run_install_space.sh ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
 set_tests_properties(install_space PROPERTIES TIMEOUT 300 LABELS "ros;integration")
+
+# catkin_lint finds no error in the package.
+add_test(NAME catkin_lint COMMAND /bin/bash ${E2VINS_LAUNCH_TEST_DIR}/run_catkin_lint.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(catkin_lint PROPERTIES TIMEOUT 120 LABELS "ros")

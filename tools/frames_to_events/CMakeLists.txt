@@ -7,3 +7,4 @@ target_include_directories(e2vins_add_events_to_bag SYSTEM PRIVATE ${E2VINS_ROS_
 target_link_libraries(e2vins_add_events_to_bag e2vins_event_frontend ${E2VINS_ROS_LIBRARIES})
 set_target_properties(e2vins_add_events_to_bag PROPERTIES
   RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
+install(TARGETS e2vins_add_events_to_bag RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
