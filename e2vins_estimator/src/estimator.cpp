@@ -87,6 +87,7 @@ void Estimator::restart() {
   loadCalibrationFromConfig();
   visual_origin_p_.setZero();
   visual_origin_q_.setIdentity();
+  last_pose_valid_ = resume_valid_ = false;
 }
 
 void Estimator::reset() {
@@ -206,6 +207,11 @@ EstimatorResult Estimator::processFrame(const FeatureFrame& frame) {
   }
   if (failed) {
     reset();
+    if (last_pose_valid_) {
+      resume_valid_ = true;
+      resume_p_ = last_pose_p_;
+      resume_q_ = last_pose_q_;
+    }
     res.initialized = false;
     res.pose_valid = false;
     res.reset_reason = reason;
@@ -221,6 +227,10 @@ EstimatorResult Estimator::processFrame(const FeatureFrame& frame) {
   res.pose.t = frame.t;
   res.pose.p = window_.position(newest);
   res.pose.q = window_.rotation(newest);
+  last_pose_valid_ = true;
+  resume_valid_ = false;  // the window was moved there (or never lost)
+  last_pose_p_ = res.pose.p;
+  last_pose_q_ = res.pose.q;
   res.velocity = window_.velocity(newest);
   res.imu_noise_sigma_scale = imu_noise_scale_.sigma();
   res.td = td_;

@@ -1,6 +1,7 @@
 // The estimator's initialization driver: collects the window, runs the
 // visual-inertial initialization on it and writes its states into the
 // window, or keeps the frames for the next attempt.
+#include <cmath>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -27,6 +28,7 @@ bool Estimator::advanceInitialization(const FeatureFrame& frame, bool keyframe, 
     res->init_attempt.t = frame.t;
     if (tryInitializeFromRest(rest_start, &res->init_attempt)) {
       initialized_ = true;
+      moveWindowToResumePose();
       return true;
     }
     res->init_message = res->init_attempt.message;
@@ -45,7 +47,31 @@ bool Estimator::advanceInitialization(const FeatureFrame& frame, bool keyframe, 
     return false;
   }
   initialized_ = true;
+  moveWindowToResumePose();
   return true;
+}
+
+void Estimator::moveWindowToResumePose() {
+  if (!resume_valid_ || window_.newest() < 0) return;
+  const Eigen::Vector3d up = gravity_.normalized();
+  const Eigen::Quaterniond q0 = window_.rotation(0);
+  // Heading: the body axis farther from vertical, projected on the horizontal
+  // plane; the same axis in both poses, so the angle between them is the yaw.
+  const Eigen::Vector3d x0 = q0 * Eigen::Vector3d::UnitX(), y0 = q0 * Eigen::Vector3d::UnitY();
+  const bool use_x = std::abs(x0.dot(up)) < std::abs(y0.dot(up));
+  auto horizontal = [&](const Eigen::Quaterniond& q) {
+    const Eigen::Vector3d a = q * (use_x ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY());
+    return Eigen::Vector3d(a - a.dot(up) * up);
+  };
+  const Eigen::Vector3d from = horizontal(q0), to = horizontal(resume_q_);
+  if (from.norm() < 1e-6 || to.norm() < 1e-6) return;
+  const double yaw = std::atan2(from.cross(to).dot(up), from.dot(to));
+  const Eigen::Quaterniond R(Eigen::AngleAxisd(yaw, up));
+  const Eigen::Vector3d p0 = window_.position(0);
+  for (int k = 0; k <= window_.newest(); ++k) {
+    window_.setPose(k, R * (window_.position(k) - p0) + resume_p_, (R * window_.rotation(k)).normalized());
+    window_.setVelocity(k, R * window_.velocity(k));
+  }
 }
 
 // The parallax threshold keeps InitOptions' VINS meaning (pixels at a

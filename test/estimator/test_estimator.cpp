@@ -192,8 +192,12 @@ TEST(Estimator, DeterministicRunsAreBitIdentical) {
 TEST(Estimator, LosingAllFeaturesResetsWithReasonAndReinitializes) {
   SyntheticSequence seq;
   Estimator est(seq.config(), deterministic());
-  run(seq, est, 4.0);
+  const RunOutput before = run(seq, est, 4.0);
   ASSERT_TRUE(est.initialized());
+  EstimatorResult last_before;
+  for (const EstimatorResult& r : before.results)
+    if (r.pose_valid) last_before = r;
+  ASSERT_TRUE(last_before.pose_valid);
   int k = static_cast<int>(std::round(4.0 / seq.imuDt())) + 1;
   std::string reason;
   for (; reason.empty() && k < 2000; ++k) {
@@ -206,13 +210,29 @@ TEST(Estimator, LosingAllFeaturesResetsWithReasonAndReinitializes) {
   EXPECT_NE(reason.find("too few tracked features"), std::string::npos) << reason;
   EXPECT_FALSE(est.initialized());
   EXPECT_TRUE(est.landmarks().empty());
-  // Back to normal input: it initializes again.
+  // Back to normal input: it initializes again, and the trajectory goes on
+  // from the last pose given out before the reset (position and heading),
+  // not from the origin of a new world.
   bool again = false;
+  EstimatorResult first_again;
   for (int end = k + 600; k < end && !again; ++k) {
     est.addImu(seq.imu(k));
-    if (seq.isFrame(k)) again = est.processFrame(seq.frame(k * seq.imuDt())).pose_valid;
+    if (!seq.isFrame(k)) continue;
+    first_again = est.processFrame(seq.frame(k * seq.imuDt()));
+    again = first_again.pose_valid;
   }
-  EXPECT_TRUE(again);
+  ASSERT_TRUE(again);
+  const double t_lost = last_before.pose.t, t_again = first_again.pose.t;
+  // Truth: how far the camera went and turned between the two poses.
+  const double travelled = (seq.motion().at(t_again).p - seq.motion().at(t_lost).p).norm();
+  const double moved = (first_again.pose.p - last_before.pose.p).norm();
+  const double turned = Eigen::AngleAxisd(last_before.pose.q.conjugate() * first_again.pose.q).angle();
+  const double truth_turned =
+      Eigen::AngleAxisd(seq.motion().at(t_lost).q.conjugate() * seq.motion().at(t_again).q).angle();
+  std::printf("  lost at %.2f s, again at %.2f s: moved %.2f m (truth %.2f m), turned %.1f deg (truth %.1f deg)\n",
+              t_lost, t_again, moved, travelled, turned * 180 / M_PI, truth_turned * 180 / M_PI);
+  EXPECT_LT(moved, travelled + 1.0);
+  EXPECT_LT(turned, truth_turned + 10.0 * M_PI / 180);
 }
 
 TEST(Estimator, RestartRunsAStreamThatJumpedBackLikeAFreshEstimator) {

@@ -272,6 +272,15 @@ class Estimator {
   Eigen::Vector3d visual_origin_p_ = Eigen::Vector3d::Zero();
   Eigen::Quaterniond visual_origin_q_ = Eigen::Quaterniond::Identity();
 
+  // With an IMU: the last pose given out, and after a failure reset the pose
+  // the next initialization moves its window to (oldest frame's position and
+  // heading about gravity), so that the trajectory goes on from where it was
+  // lost instead of starting again at the origin.
+  bool last_pose_valid_ = false, resume_valid_ = false;
+  Eigen::Vector3d last_pose_p_ = Eigen::Vector3d::Zero(), resume_p_ = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond last_pose_q_ = Eigen::Quaterniond::Identity(), resume_q_ = Eigen::Quaterniond::Identity();
+  void moveWindowToResumePose();
+
   // For failure detection: newest pose before the solve.
   Eigen::Vector3d pre_solve_p_;
   Eigen::Quaterniond pre_solve_q_;
