@@ -49,7 +49,9 @@ def base_sequence(name):
 
 
 def read_tum(path):
-    """(t, [tx ty tz qx qy qz qw]) rows of a TUM file, in file order."""
+    """(t, [tx ty tz qx qy qz qw]) rows of a TUM file, in file order, NaN
+    kept: the raw file as the runner wrote it, which these tests judge
+    (tools/evaluate's reader sorts, drops repeats and refuses NaN)."""
     rows = []
     for line in read_text(path).splitlines():
         fields = line.split()

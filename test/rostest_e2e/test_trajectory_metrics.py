@@ -1,6 +1,6 @@
 """Numerical checks of trajectory_metrics (no ROS): the alignment recovers a
-known rigid motion, noise shows up in the RMSE at its true size, and bad
-TUM input is refused with a message naming the line."""
+known rigid motion, noise shows up in the RMSE at its true size, and TUM
+input is read by tools/evaluate's rules (bad lines refused naming the line)."""
 
 import os
 import sys
@@ -77,13 +77,18 @@ class ReadTumTest(unittest.TestCase):
 
     def test_short_line_names_file_and_line(self):
         path = self.write("1.0 1 2 3 0 0 0 1\n1.1 2 3\n")
-        with self.assertRaisesRegex(tm.TrajectoryError, r":2: expected 8 columns"):
+        with self.assertRaisesRegex(tm.TrajectoryError, r":2: expected 8 fields"):
             tm.read_tum(path)
 
-    def test_stamps_going_back_are_refused(self):
-        path = self.write("1.0 1 2 3 0 0 0 1\n0.9 2 3 4 0 0 0 1\n")
-        with self.assertRaisesRegex(tm.TrajectoryError, "not strictly increasing"):
-            tm.read_tum(path)
+    def test_rules_of_tools_evaluate_sorted_repeats_once(self):
+        path = self.write("1.0 1 2 3 0 0 0 1\n0.9 2 3 4 0 0 0 1\n1.0 9 9 9 0 0 0 1\n")
+        stamps, positions = tm.read_tum(path)
+        np.testing.assert_allclose(stamps, [0.9, 1.0])
+        np.testing.assert_allclose(positions, [[2, 3, 4], [1, 2, 3]])
+
+    def test_one_pose_is_too_few(self):
+        with self.assertRaisesRegex(tm.TrajectoryError, "fewer than 2 poses"):
+            tm.read_tum(self.write("1.0 1 2 3 0 0 0 1\n"))
 
 
 if __name__ == "__main__":

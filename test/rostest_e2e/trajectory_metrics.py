@@ -1,9 +1,18 @@
-"""ATE after SE(3) alignment, for the end-to-end rostest (numpy only, no ROS).
+"""ATE after SE(3) alignment, for the end-to-end rostest (no ROS; the
+project venv's numpy and evo, and tools/evaluate's TUM reader).
 
 Positions are N x 3 arrays; stamps are seconds (float) or nanoseconds (int).
 """
 
+import os
+import sys
+
 import numpy as np
+from evo.core.geometry import umeyama_alignment
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tools"))
+from evaluation import tum_io  # noqa: E402
+from evaluation.errors import InputError  # noqa: E402
 
 
 class TrajectoryError(ValueError):
@@ -11,28 +20,15 @@ class TrajectoryError(ValueError):
 
 
 def read_tum(path):
-    """(stamps [s], positions N x 3) of a TUM file `t tx ty tz qx qy qz qw`."""
-    stamps, positions = [], []
-    with open(path) as f:
-        for number, line in enumerate(f, 1):
-            fields = line.replace(",", " ").split()
-            if not fields or fields[0].startswith("#"):
-                continue
-            if len(fields) < 8:
-                raise TrajectoryError("%s:%d: expected 8 columns (t x y z qx qy qz qw), got %d"
-                                      % (path, number, len(fields)))
-            try:
-                values = [float(v) for v in fields[:8]]
-            except ValueError:
-                raise TrajectoryError("%s:%d: not a number in %r" % (path, number, line.strip()))
-            stamps.append(values[0])
-            positions.append(values[1:4])
-    if len(stamps) < 2:
+    """(stamps [s], positions N x 3) of a TUM file `t tx ty tz qx qy qz qw`,
+    read by tools/evaluate's reader (its rules: sorted, repeated stamps once)."""
+    try:
+        tum = tum_io.read_tum(path)
+    except InputError as e:
+        raise TrajectoryError(str(e)) from None
+    if len(tum) < 2:
         raise TrajectoryError("%s: fewer than 2 poses" % path)
-    stamps = np.asarray(stamps)
-    if np.any(np.diff(stamps) <= 0):
-        raise TrajectoryError("%s: stamps are not strictly increasing" % path)
-    return stamps, np.asarray(positions)
+    return tum.stamps, tum.xyz
 
 
 def interpolate_positions(ref_stamps, ref_positions, stamps):
@@ -44,18 +40,14 @@ def interpolate_positions(ref_stamps, ref_positions, stamps):
 
 
 def umeyama_se3(source, target):
-    """R, t minimizing sum |R source_i + t - target_i|^2 (rotation, no scale)."""
+    """R, t minimizing sum |R source_i + t - target_i|^2 (rotation, no scale):
+    evo's Umeyama alignment, the one tools/evaluate uses."""
     source, target = np.asarray(source, float), np.asarray(target, float)
     if source.shape != target.shape or source.ndim != 2 or source.shape[1] != 3 or len(source) < 3:
         raise TrajectoryError("alignment needs two matching N x 3 arrays with N >= 3, got %s and %s"
                               % (source.shape, target.shape))
-    mu_s, mu_t = source.mean(axis=0), target.mean(axis=0)
-    covariance = (target - mu_t).T @ (source - mu_s) / len(source)
-    u, _, vt = np.linalg.svd(covariance)
-    # Reflection guard: the best proper rotation, not a mirror.
-    d = np.diag([1.0, 1.0, np.sign(np.linalg.det(u) * np.linalg.det(vt)) or 1.0])
-    rotation = u @ d @ vt
-    return rotation, mu_t - rotation @ mu_s
+    rotation, translation, _ = umeyama_alignment(source.T, target.T, with_scale=False)
+    return rotation, translation
 
 
 def ate_rmse(estimate, reference):
