@@ -72,6 +72,9 @@ install(PROGRAMS scripts/groundtruth_node DESTINATION ${CATKIN_PACKAGE_BIN_DESTI
 install(DIRECTORY tools/groundtruth/ DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/tools/groundtruth
         FILES_MATCHING PATTERN "*.py")
 install(DIRECTORY launch config DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+# The scripts under tools/ run from the source tree, where they find the
+# build and each other by their own path: they are not installed.
+#catkin_lint: ignore uninstalled_script
 
 if(CATKIN_ENABLE_TESTING)
   enable_testing()

@@ -11,9 +11,3 @@ target_include_directories(e2vins_sim SYSTEM PRIVATE ${E2VINS_ROS_INCLUDE_DIRS})
 target_link_libraries(e2vins_sim e2vins_sim_core ${E2VINS_ROS_LIBRARIES})
 set_target_properties(e2vins_sim PROPERTIES
   RUNTIME_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
-
-# bench: bench_sim
-add_executable(bench_sim app/bench_sim.cpp)
-target_compile_definitions(bench_sim PRIVATE
-  E2VINS_SIM_BINARY="${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION}/e2vins_sim")
-add_dependencies(bench_sim e2vins_sim)

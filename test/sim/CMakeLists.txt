@@ -21,3 +21,10 @@ if(TARGET e2vins_track_oracle_core)
   e2vins_add_gtest(test_track_oracle SOURCES test_track_oracle.cpp LIBS e2vins_track_oracle_core
                    LABELS integration slow)
 endif()
+# bench: bench_sim, the simulator's speed (run by make bench).
+if(TARGET e2vins_sim)
+  add_executable(bench_sim bench_sim.cpp)
+  target_compile_definitions(bench_sim PRIVATE
+    E2VINS_SIM_BINARY="${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION}/e2vins_sim")
+  add_dependencies(bench_sim e2vins_sim)
+endif()
