@@ -54,7 +54,6 @@ class Evt3Decoder {
   // and low words) are skipped: their time is unknown. Returns the number
   // appended.
   size_t decode(const uint8_t* bytes, size_t size, bool big_endian, double stamp, std::vector<Event>* events);
-  void reset() { *this = Evt3Decoder(); }
 
   // Sensor time in microseconds, rollovers of the 24-bit counter included.
   uint64_t sensorTimeUs() const { return epoch_ + (time_high_ << 12) + time_low_; }
