@@ -40,6 +40,8 @@ find_package(Ceres REQUIRED)
 
 catkin_package()
 
+include(${PROJECT_SOURCE_DIR}/cmake/precompiled_headers.cmake)
+
 # Libraries under common/, feature_tracker/, event_frontend/, e2vins_estimator/, system/,
 # simulator/ are ROS-free; only targets built from a nodes/ (or app/) folder or
 # tools/ link ROS. Layers, each linking only those below it: common; the two
@@ -80,3 +82,5 @@ if(CATKIN_ENABLE_TESTING)
   enable_testing()
   add_subdirectory(test)
 endif()
+
+e2vins_use_precompiled_headers()

@@ -63,8 +63,9 @@ test-unit: build
 	@cd $(BUILD_DIR) && ctest -j$(JOBS) -L unit --output-on-failure --timeout 300
 
 # ASan + UBSan build in build-asan: unit tests and a short offline run, clean or fail.
-test-asan: deps
-	@JOBS=$(JOBS) $(REPO)/tools/asan/run $(REPO)/build-asan
+# The gtests link the normal build's test objects (see tools/asan/run).
+test-asan: build
+	@JOBS=$(JOBS) $(REPO)/tools/asan/run --test-objects $(BUILD_DIR) $(REPO)/build-asan
 
 bench: build
 	@$(REPO)/tools/bench/run_all $(BUILD_DIR)

@@ -1,6 +1,33 @@
 find_package(GTest REQUIRED)
 set(E2VINS_FIXTURES_DIR ${CMAKE_CURRENT_SOURCE_DIR}/fixtures)
 
+# E2VINS_TEST_OBJECTS_FROM=<a normal build of this source tree>: the gtest
+# executables are linked from that build's object files of the test sources
+# instead of compiling them again. The sanitizer build uses it: the product
+# libraries it links are instrumented, and the test code needs no second
+# compile for that.
+set(E2VINS_TEST_OBJECTS_FROM "" CACHE PATH "Link gtest executables from this build's test objects")
+# e2vins_test_objects(<target> <out-var> sources...): the object files
+# <target>'s sources have in E2VINS_TEST_OBJECTS_FROM (CMake's layout:
+# <binary dir>/CMakeFiles/<target>.dir/<source path>.o, "../" as "__/").
+function(e2vins_test_objects target out)
+  file(RELATIVE_PATH binary_rel ${CMAKE_BINARY_DIR} ${CMAKE_CURRENT_BINARY_DIR})
+  set(objects "")
+  foreach(src ${ARGN})
+    if(NOT IS_ABSOLUTE ${src})
+      set(src ${CMAKE_CURRENT_SOURCE_DIR}/${src})
+    endif()
+    file(RELATIVE_PATH src_rel ${CMAKE_CURRENT_SOURCE_DIR} ${src})
+    string(REPLACE "../" "__/" src_rel ${src_rel})
+    set(obj ${E2VINS_TEST_OBJECTS_FROM}/${binary_rel}/CMakeFiles/${target}.dir/${src_rel}.o)
+    if(NOT EXISTS ${obj})
+      message(FATAL_ERROR "E2VINS_TEST_OBJECTS_FROM: ${obj} is missing (build ${E2VINS_TEST_OBJECTS_FROM} first)")
+    endif()
+    list(APPEND objects ${obj})
+  endforeach()
+  set(${out} ${objects} PARENT_SCOPE)
+endfunction()
+
 # Test labels (ctest -L): unit (fast, no ROS master, `make test-unit`),
 # integration (whole pipeline or tools end to end), ros (needs a master or
 # the devel space), slow (over ~20 s).
@@ -27,7 +54,12 @@ function(e2vins_add_gtest name)
     add_test(NAME ${name} COMMAND /bin/sh -c "echo '${name}: missing sources: ${missing}'; exit 1")
     return()
   endif()
-  add_executable(${name} ${ARG_SOURCES})
+  if(E2VINS_TEST_OBJECTS_FROM)
+    e2vins_test_objects(${name} objects ${ARG_SOURCES})
+    add_executable(${name} ${objects})
+  else()
+    add_executable(${name} ${ARG_SOURCES})
+  endif()
   target_link_libraries(${name} ${ARG_LIBS} GTest::gtest GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/test/support)
   target_compile_definitions(${name} PRIVATE
