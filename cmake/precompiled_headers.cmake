@@ -32,7 +32,7 @@ endfunction()
 # One donor: an object library of an empty file whose only product is the PCH.
 function(e2vins_pch_donor name pic)
   set(src ${CMAKE_BINARY_DIR}/e2vins_pch/${name}.cpp)
-  file(WRITE ${src} "")
+  file(CONFIGURE OUTPUT ${src} CONTENT "")  # rewritten only when it changes
   add_library(${name} OBJECT ${src})
   set_target_properties(${name} PROPERTIES POSITION_INDEPENDENT_CODE ${pic})
   target_include_directories(${name} SYSTEM PRIVATE ${E2VINS_PCH_INCLUDE_DIRS})
