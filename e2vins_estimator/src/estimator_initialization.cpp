@@ -228,8 +228,13 @@ bool Estimator::tryInitializeFromRest(int first, InitAttempt* attempt) {
 // A window that grew long through a standstill (no keyframes: the second
 // newest goes) sheds its oldest frame instead, so that frames from before
 // the stop do not stay in every later attempt.
+// At rest the frames add no parallax and each replaces the one before it, so
+// the window's frames would all date from before the stop; the first frame
+// at rest is kept instead, as the start the rest test measures from.
 void Estimator::slideBeforeInitialization(bool keyframe) {
-  slideWindow(keyframe || window_.time(window_.newest()) - window_.time(0) > kMaxInitWindowSpan);
+  const int second = window_.newest() - 1;
+  const bool rest_onset = second >= 1 && window_.atRest(second) && !window_.atRest(second - 1);
+  slideWindow(keyframe || rest_onset || window_.time(window_.newest()) - window_.time(0) > kMaxInitWindowSpan);
 }
 
 void Estimator::refuseInitialization() {

@@ -3,6 +3,7 @@
 // truth, biases, IMU-rate propagation, determinism, failure handling.
 // E2VINS_TEST_VERBOSE=1 prints progress.
 #include <cstdlib>
+#include <random>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -535,6 +536,59 @@ TEST(Estimator, InitializesAtRestAndTakesTheScaleFromTheFirstMotion) {
   EXPECT_NEAR(est_path / out.path_length, 1.0, 0.03);
   EXPECT_LT(e2vins_test::alignedRmse(out.est_p, out.gt_p), 0.01 * out.path_length);
   EXPECT_LT((est.latestGyroBias() - seq.spec().bg).norm(), 0.003);
+}
+
+// A camera that sways for 2.5 s (7 px back and forth: too little parallax
+// for structure from motion, no frame of it a keyframe), then stops: the
+// window's frames all date from the sway, and only a frame kept from the
+// start of the rest lets the rest test compare the tracks over 1 s of
+// standstill (else it waits until the window spans 4 s and slides).
+TEST(Estimator, InitializesAtRestSoonAfterAStopThatFollowsMotion) {
+  SyntheticSequence seq;  // its config and camera only
+  Estimator est(seq.config(), deterministic());
+  const double stop_s = 2.5, sway_px = 7.0, sway_rate = 3.0;  // rad/s: up to 21 px/s
+  const double dt = 0.005;
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(40.0, 712.0), v(40.0, 440.0);
+  std::vector<Eigen::Vector2d> corners;
+  for (int i = 0; i < 60; ++i) corners.emplace_back(u(rng), v(rng));
+  double init_time = -1.0;
+  std::string init_message;
+  for (int k = 0; k * dt <= stop_s + 3.0; ++k) {
+    const double t = k * dt;
+    const bool moving = t < stop_s;
+    ImuSample m;
+    m.t = t;
+    m.acc = Eigen::Vector3d(moving ? 0.8 * std::sin(5.0 * t) : 0.0, 0.0, 9.81);
+    m.gyr.setZero();
+    est.addImu(m);
+    if (k % 20 != 0) continue;  // 10 Hz frames
+    FeatureFrame f;
+    f.t = t;
+    const double shift = sway_px * std::sin(sway_rate * std::min(t, stop_s));
+    for (size_t i = 0; i < corners.size(); ++i) {
+      FeatureObservation o;
+      o.id = static_cast<int64_t>(i);
+      o.u = corners[i].x() + shift;
+      o.v = corners[i].y();
+      o.x = (o.u - 376.0) / 376.0;
+      o.y = (o.v - 240.0) / 376.0;
+      o.vx = moving ? sway_px * sway_rate * std::cos(sway_rate * t) / 376.0 : 0.0;
+      o.vy = 0.0;
+      f.features.push_back(o);
+    }
+    const EstimatorResult r = est.processFrame(f);
+    if (std::getenv("E2VINS_TEST_VERBOSE") && r.init_attempted)
+      std::printf("t=%.2f at rest %d: %s\n", t, r.at_rest, describeInitAttempt(r.init_attempt).c_str());
+    if (r.init_attempted && r.init_attempt.accepted && init_time < 0) {
+      init_time = t;
+      init_message = r.init_attempt.message;
+    }
+  }
+  ASSERT_GE(init_time, 0.0) << "never initialized";
+  EXPECT_NE(init_message.find("at rest"), std::string::npos) << init_message;
+  // 1 s of rest is needed, counted from the first frame at rest.
+  EXPECT_LE(init_time, stop_s + 1.25) << "initialized at " << init_time << " s: " << init_message;
 }
 
 TEST(Estimator, RestInitializationCanBeSwitchedOff) {
