@@ -7,16 +7,13 @@ set(E2VINS_FIXTURES_DIR ${CMAKE_CURRENT_SOURCE_DIR}/fixtures)
 # libraries it links are instrumented, and the test code needs no second
 # compile for that.
 set(E2VINS_TEST_OBJECTS_FROM "" CACHE PATH "Link gtest executables from this build's test objects")
-# e2vins_test_objects(<target> <out-var> sources...): the object files
+# e2vins_test_objects(<target> <out-var> absolute sources...): the object files
 # <target>'s sources have in E2VINS_TEST_OBJECTS_FROM (CMake's layout:
 # <binary dir>/CMakeFiles/<target>.dir/<source path>.o, "../" as "__/").
 function(e2vins_test_objects target out)
   file(RELATIVE_PATH binary_rel ${CMAKE_BINARY_DIR} ${CMAKE_CURRENT_BINARY_DIR})
   set(objects "")
   foreach(src ${ARGN})
-    if(NOT IS_ABSOLUTE ${src})
-      set(src ${CMAKE_CURRENT_SOURCE_DIR}/${src})
-    endif()
     file(RELATIVE_PATH src_rel ${CMAKE_CURRENT_SOURCE_DIR} ${src})
     string(REPLACE "../" "__/" src_rel ${src_rel})
     set(obj ${E2VINS_TEST_OBJECTS_FROM}/${binary_rel}/CMakeFiles/${target}.dir/${src_rel}.o)
@@ -42,10 +39,12 @@ function(e2vins_add_gtest name)
   # A test whose sources are missing is registered as a failing test, so the
   # tree still configures and the gap shows up in the counts.
   set(missing "")
+  set(sources "")
   foreach(src ${ARG_SOURCES})
     if(NOT IS_ABSOLUTE ${src})
       set(src ${CMAKE_CURRENT_SOURCE_DIR}/${src})
     endif()
+    list(APPEND sources ${src})
     if(NOT EXISTS ${src})
       list(APPEND missing ${src})
     endif()
@@ -55,7 +54,7 @@ function(e2vins_add_gtest name)
     return()
   endif()
   if(E2VINS_TEST_OBJECTS_FROM)
-    e2vins_test_objects(${name} objects ${ARG_SOURCES})
+    e2vins_test_objects(${name} objects ${sources})
     add_executable(${name} ${objects})
   else()
     add_executable(${name} ${ARG_SOURCES})
