@@ -26,7 +26,7 @@ EventSynthesisConfig SimOptions::defaultSimEventConfig() {
 
 std::string simUsage() {
   return "usage: e2vins_sim --layout {ecmd,viode} --level {none,low,mid,high} --seed N --duration SECONDS "
-         "--out DIR [--motion {street,rotation}] [--scenario {street,movers_from_start,junction_stop}] "
+         "--out DIR [--motion {street,rotation}] [--scenario {street,movers_from_start,junction_stop,stop_and_go}] "
          "[--imu-noise-free] [--no-events] [--threads N] "
          "[--event-rate HZ] [--stereo] [--profile {car,handheld} [--ideal-timing] [--td S] "
          "[--imu-noise-factor F] [--imu-noise-convention {continuous,per_sample}] [--imu-noise-exact] "
@@ -44,7 +44,9 @@ std::string simHelp() {
          viode.right_image_topic + " (viode); the config gets num_of_cam 2, cam1.yaml and body_T_cam1. "
          "Events and masks stay cam0's.\n  --scenario  movers_from_start: close crossing traffic (buses, vans, "
          "flat-coloured or textured) in the first seconds; junction_stop: that, then the camera brakes and waits "
-         "5-12 s while traffic crosses 5-8 m ahead (street motion only)."
+         "5-12 s while traffic crosses 5-8 m ahead; stop_and_go: a car, van or bus drives 6-12 m ahead in the "
+         "camera's lane and brakes, waits and pulls away with it 2-4 times (1.5-3 s brakes, 1.5-5 s waits), "
+         "movers from the start beyond it (street motion only)."
          "\n  --profile handheld  a walking person's camera: per seed a walk (0.5-1.5 m/s, steps, look-around "
          "turns, a standstill at the start and pauses), clock faults (camera-IMU offset td, stamp jitter, dropped "
          "frames, frame-rate drift, irregular IMU), IMU noise stated x0.05-x20 off in either convention, a "
@@ -193,8 +195,9 @@ bool parseSimOptions(int argc, const char* const* argv, SimOptions* o, bool* hel
   }
   if (o->profile == Profile::kHandheld) {
     if (seen.count("--motion")) return fail("--motion does not apply to --profile handheld (it walks)");
-    if (o->scenario == Scenario::kJunctionStop) {
-      return fail("--scenario junction_stop needs --profile car (the handheld walk has its own pauses)");
+    if (o->scenario == Scenario::kJunctionStop || o->scenario == Scenario::kStopAndGo) {
+      return fail(std::string("--scenario ") + toString(o->scenario) +
+                  " needs --profile car (the handheld walk has its own pauses)");
     }
     o->motion = MotionKind::kHandheld;
     if (seen.count("--imu-noise-exact")) {

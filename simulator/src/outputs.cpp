@@ -183,6 +183,19 @@ void writeConfigFiles(const std::string& out_dir, const SequenceGenerator& g) {
 
 namespace {
 
+// One of the car's standstills, in sequence time.
+std::string standstillJson(const TimeWarp& w) {
+  return "{\"brake_from\": " + num(w.windowStart()) + ", \"stopped_from\": " + num(w.t_stop) +
+         ", \"moving_again\": " + num(w.resumeTime()) + ", \"cruising_from\": " + num(w.windowEnd()) + "}";
+}
+
+// What the stop_and_go lead (on the camera's clock, with a drift) adds to its description; nothing for the others.
+std::string cameraClockJson(const Agent& a) {
+  if (a.drift.amp[0] == 0.0 && a.clock.stops.empty()) return "";
+  return ", \"on_camera_clock\": true, \"drift\": {\"amplitude\": " + num(a.drift.amp[0]) +
+         ", \"period\": " + num(2.0 * M_PI / a.drift.freq[0]) + ", \"phase\": " + num(a.drift.phase[0]) + "}";
+}
+
 std::string handheldJson(const SequenceGenerator& g, const SequenceStats& st) {
   const HandheldSettings& h = *g.handheld();
   const WalkParams& w = h.walk;
@@ -257,6 +270,10 @@ void writeMetaJson(const std::string& out_dir, const SequenceGenerator& g, const
   const EventSynthesisConfig& e = o.events_config;
   const bool stereo = o.stereo;
   ImuSynthesizer imu0(o.imu, o.seed, o.imu_noise_free);  // same seed: the initial biases of the run
+  // "standstill" keeps the first stop for one-stop readers; "standstills" lists them all.
+  const std::vector<TimeWarp>& stops = g.trajectory().stops();
+  std::string standstills;
+  for (const TimeWarp& w : stops) standstills += (standstills.empty() ? "" : ", ") + standstillJson(w);
   std::ostringstream j;
   j << "{\n"
     << "  \"generator\": \"e2vins_sim\",\n"
@@ -269,14 +286,8 @@ void writeMetaJson(const std::string& out_dir, const SequenceGenerator& g, const
     << ",\n"
     << "  \"scenario\": " << quoted(toString(o.scenario)) << ",\n"
     << (g.handheld() ? "  \"profile\": \"handheld\",\n  \"handheld\": " + handheldJson(g, st) + ",\n" : "")
-    << "  \"standstill\": "
-    << (g.trajectory().warp().active()
-            ? "{\"brake_from\": " + num(g.trajectory().warp().t_stop - g.trajectory().warp().ramp) +
-                  ", \"stopped_from\": " + num(g.trajectory().warp().t_stop) + ", \"moving_again\": " +
-                  num(g.trajectory().warp().resumeTime()) + ", \"cruising_from\": " +
-                  num(g.trajectory().warp().resumeTime() + g.trajectory().warp().ramp) + "}"
-            : std::string("null"))
-    << ",\n"
+    << "  \"standstill\": " << (stops.empty() ? std::string("null") : standstillJson(stops.front())) << ",\n"
+    << "  \"standstills\": [" << standstills << "],\n"
     << "  \"imu_noise_free\": " << (o.imu_noise_free ? "true" : "false") << ",\n"
     << "  \"events_enabled\": " << (o.events ? "true" : "false") << ",\n"
     << "  \"start_time\": " << o.start_time << ",\n"
@@ -334,7 +345,7 @@ void writeMetaJson(const std::string& out_dir, const SequenceGenerator& g, const
     for (size_t i = 0; i < a.profile.knots().size(); ++i) {
       j << (i ? ", " : "") << "[" << num(a.profile.knots()[i].t) << ", " << num(a.profile.knots()[i].v) << "]";
     }
-    j << "]}";
+    j << "]" << cameraClockJson(a) << "}";
   }
   j << "]},\n"
     << "  \"stats\": {\"frames\": " << st.frames << ", \"imu_samples\": " << st.imu_samples

@@ -238,7 +238,7 @@ class Builder {
   }
 
   // A vehicle crossing the street (along y) at x, through y = 0 at t_c.
-  void crossingVehicle(double x, double t_c, double v, const char* kind, const Eigen::Vector3d& half) {
+  void crossingVehicle(double x, double t_c, double v, const std::string& kind, const Eigen::Vector3d& half) {
     Agent a;
     a.kind = kind;
     a.half_size = half;  // x: across the ego street, y: along the crossing one
@@ -248,31 +248,37 @@ class Builder {
     add(a, t_c, {x, 0.0, half.z()});
   }
 
-  // Car, van or bus, as x/y/z half extents for a crosser.
-  Eigen::Vector3d crosserSize(const char** kind) {
+  // A car, van or bus: 35 % buses, 25 % vans.
+  struct VehicleShape {
+    const char* type;
+    double half_length, half_width, half_height;
+  };
+  VehicleShape vehicleShape() {
     const double pick = uniform(0.0, 1.0);
-    if (pick < 0.35) {
-      *kind = "bus_crossing";
-      return {1.25, uniform(5.0, 6.2), uniform(1.45, 1.7)};
-    }
-    if (pick < 0.6) {
-      *kind = "van_crossing";
-      return {1.0, uniform(2.4, 3.0), uniform(1.0, 1.25)};
-    }
-    *kind = "car_crossing";
-    return {0.9, uniform(1.9, 2.3), uniform(0.7, 0.8)};
+    // Braced lists evaluate left to right: length, then height, as always drawn.
+    if (pick < 0.35) return {"bus", uniform(5.0, 6.2), 1.25, uniform(1.45, 1.7)};
+    if (pick < 0.6) return {"van", uniform(2.4, 3.0), 1.0, uniform(1.0, 1.25)};
+    return {"car", uniform(1.9, 2.3), 0.9, uniform(0.7, 0.8)};
+  }
+
+  // Car, van or bus, as x/y/z half extents for a crosser (long side along y).
+  Eigen::Vector3d crosserSize(std::string* kind) {
+    const VehicleShape shape = vehicleShape();
+    *kind = std::string(shape.type) + "_crossing";
+    return {shape.half_width, shape.half_length, shape.half_height};
   }
 
   // Close crossing traffic in the first seconds: the window that
   // initializes sees it. Each crosser is off the ego lane before the camera
-  // reaches it.
-  void moversFromStart() {
+  // reaches it. With a lead vehicle they cross that far beyond its front.
+  void moversFromStart(const Agent* lead = nullptr) {
     const int n = 2 + static_cast<int>(uniform(0.0, 2.99));
     for (int k = 0; k < n; ++k) {
       const double t_c = uniform(0.2, 3.5);
-      const char* kind = nullptr;
+      std::string kind;
       const Eigen::Vector3d half = crosserSize(&kind);
-      crossingVehicle(egoX(t_c) + uniform(10.0, 18.0), t_c, uniform(4.0, 8.0), kind, half);
+      crossingVehicle(egoX(t_c) + leadFrontGap(lead, t_c) + uniform(10.0, 18.0), t_c, uniform(4.0, 8.0), kind,
+                      half);
     }
     for (int k = 0; k < 3; ++k) {  // pedestrians crossing close ahead
       Agent a;
@@ -282,8 +288,68 @@ class Builder {
       a.texture = chance(0.5) ? kFlatTexture : 3;
       a.profile = SpeedProfile({{0.0, uniform(1.0, 1.6)}});
       const double t_c = uniform(0.0, 3.0);
-      add(a, t_c, {egoX(t_c) + uniform(8.0, 14.0), uniform(-1.0, 1.0), 0.87});
+      add(a, t_c, {egoX(t_c) + leadFrontGap(lead, t_c) + uniform(8.0, 14.0), uniform(-1.0, 1.0), 0.87});
     }
+  }
+
+  // stop_and_go's lead: a car, van or bus in the ego lane on the camera's
+  // warped clock at the camera's mean speed, so it brakes, waits and pulls
+  // away with the camera and barely moves in the image: a mover that looks
+  // static. Its rear is 7.5-10.5 m ahead of the camera's mean path, plus a
+  // drift of 1-1.5 m (period 8-16 s on that clock) so it is not rigid with
+  // the camera: 6-12 m, and the camera's own sway (< 0.75 m) on top.
+  // Returns its index in the scene.
+  size_t leadVehicle() {
+    const VehicleShape shape = vehicleShape();
+    Agent a;
+    a.kind = std::string(shape.type) + "_lead";
+    a.half_size = Eigen::Vector3d(shape.half_length, shape.half_width, shape.half_height);
+    a.direction = Eigen::Vector3d::UnitX();
+    a.texture = moverTexture();
+    a.clock = trajectory_.clock();
+    a.profile = SpeedProfile({{0.0, trajectory_.meanSpeed()}});
+    a.drift.amp = {uniform(1.0, 1.5), 0.0};
+    a.drift.freq = {2.0 * M_PI / uniform(8.0, 16.0), 0.0};
+    a.drift.phase = {uniform(0.0, 2.0 * M_PI), 0.0};
+    const double rear_gap = uniform(7.5, 10.5);
+    // The camera's mean path is x = meanSpeed() * tau(t), 0 at clock time 0.
+    add(a, 0.0, {rear_gap + a.half_size.x(), 0.0, a.half_size.z()});
+    return scene_->agents.size() - 1;
+  }
+
+  // The level's crossers clear the ego lane before the camera arrives, not
+  // before the lead does: any agent that would run into the lead is left
+  // out, as if it had waited for it.
+  void dropAgentsHitting(size_t lead_index) {
+    const Agent lead = scene_->agents[lead_index];
+    std::vector<Agent> kept;
+    for (size_t k = 0; k < scene_->agents.size(); ++k) {
+      if (k == lead_index || !runsInto(scene_->agents[k], lead)) kept.push_back(scene_->agents[k]);
+    }
+    scene_->agents = std::move(kept);
+  }
+
+  // Whether the boxes of a and b come closer than kClearance on the ground
+  // at some time of the sequence. Sampled every kStep s; the closing speed
+  // times the step widens the clearance, so no contact falls between samples.
+  bool runsInto(const Agent& a, const Agent& b) const {
+    static constexpr double kStep = 0.05, kClearance = 0.1;  // s, m
+    const int steps = static_cast<int>(std::ceil(duration_ / kStep));
+    for (int i = 0; i <= steps; ++i) {
+      const double t = std::min(i * kStep, duration_);
+      const Eigen::Vector3d gap = (a.center(t) - b.center(t)).cwiseAbs() - a.half_size - b.half_size;
+      const Eigen::Vector3d closing = (a.direction * a.speed(t) - b.direction * b.speed(t)).cwiseAbs() * kStep;
+      if (gap.x() < kClearance + closing.x() && gap.y() < kClearance + closing.y()) return true;
+    }
+    return false;
+  }
+
+  // The lead vehicle, the movers from the start beyond it, and no traffic through it.
+  void leadWithTraffic() {
+    const size_t lead = leadVehicle();
+    const Agent lead_copy = scene_->agents[lead];  // moversFromStart grows the vector
+    moversFromStart(&lead_copy);
+    dropAgentsHitting(lead);
   }
 
   // The camera stops 5-8 m before a crossing street and waits while
@@ -296,7 +362,7 @@ class Builder {
     const double t_begin = warp.t_stop - warp.ramp, t_end = warp.resumeTime() - 1.5;
     for (double lane : {-1.7, 1.7}) {
       for (double t = t_begin + uniform(0.0, 1.5); t < t_end;) {
-        const char* kind = nullptr;
+        std::string kind;
         const Eigen::Vector3d half = crosserSize(&kind);
         const double v = uniform(4.0, 9.0);
         crossingVehicle(x_c + lane, t, v, kind, half);
@@ -316,6 +382,11 @@ class Builder {
   }
 
  private:
+  // How far ahead of the camera the lead's front is at t (0 without a lead).
+  double leadFrontGap(const Agent* lead, double t) {
+    return lead ? lead->center(t).x() + lead->half_size.x() - egoX(t) : 0.0;
+  }
+
   // Removes buildings and boxes that overlap [x0, x1] (a side street).
   void clearStatic(double x0, double x1) {
     for (auto& side : scene_->buildings) {
@@ -364,8 +435,12 @@ Scene Scene::build(DynamicLevel level, uint64_t seed, double duration, const Tra
   builder.agents(specFor(level));
   // Drawn after the level's world, so a street scene is the same with or
   // without the scenario code.
-  if (scenario != Scenario::kStreet) builder.moversFromStart();
-  if (scenario == Scenario::kJunctionStop && trajectory.warp().active()) builder.junction(trajectory.warp());
+  if (scenario == Scenario::kStopAndGo) {
+    builder.leadWithTraffic();
+  } else if (scenario != Scenario::kStreet) {
+    builder.moversFromStart();
+  }
+  if (scenario == Scenario::kJunctionStop && !trajectory.stops().empty()) builder.junction(trajectory.stops().front());
   return scene;
 }
 

@@ -38,7 +38,7 @@ std::optional<HandheldSettings> handheldSettings(const SimOptions& o) {
 
 Trajectory makeTrajectory(const SimOptions& o, const Layout& layout, const std::optional<HandheldSettings>& h) {
   if (h) return Trajectory(h->walk, layout.body_nominal);
-  return Trajectory(o.motion, layout.body_nominal, o.seed, scenarioWarp(o.scenario, o.seed, o.duration));
+  return Trajectory(o.motion, layout.body_nominal, o.seed, scenarioStops(o.scenario, o.seed, o.duration));
 }
 
 }  // namespace

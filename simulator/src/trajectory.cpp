@@ -4,6 +4,8 @@
 
 #include <cmath>
 #include <random>
+#include <stdexcept>
+#include <string>
 
 namespace e2vins {
 namespace sim {
@@ -76,8 +78,57 @@ double TimeWarp::rateDot(double t) const {
   return 0.5 * M_PI / ramp * std::sin(M_PI * (t - t3) / ramp);
 }
 
-Trajectory::Trajectory(MotionKind kind, const Eigen::Matrix3d& body_nominal, uint64_t seed, const TimeWarp& warp)
-    : kind_(kind), body_nominal_(body_nominal), warp_(warp) {
+int WarpedClock::current(double t) const {
+  int k = -1;
+  while (k + 1 < static_cast<int>(stops.size()) && stops[k + 1].windowStart() <= t) ++k;
+  return k;
+}
+
+double WarpedClock::tau(double t) const {
+  const int k = current(t);
+  if (k < 0) return t;
+  double held = 0.0;  // by the stops before k, each over by now
+  for (int j = 0; j < k; ++j) held += stops[j].wait + stops[j].ramp;
+  return stops[k].tau(t) - held;
+}
+
+double WarpedClock::rate(double t) const {
+  const int k = current(t);
+  return k < 0 ? 1.0 : stops[k].rate(t);
+}
+
+double WarpedClock::rateDot(double t) const {
+  const int k = current(t);
+  return k < 0 ? 0.0 : stops[k].rateDot(t);
+}
+
+bool WarpedClock::stoppedAt(double t) const {
+  const int k = current(t);
+  return k >= 0 && t >= stops[k].t_stop && t <= stops[k].resumeTime();
+}
+
+namespace {
+
+// The active stops, checked for the order and disjoint windows WarpedClock needs.
+std::vector<TimeWarp> checkedStops(const std::vector<TimeWarp>& stops) {
+  std::vector<TimeWarp> active;
+  for (const TimeWarp& w : stops) {
+    if (!w.active()) continue;
+    if (!(w.ramp > 0.0)) throw std::invalid_argument("a standstill needs a ramp > 0");
+    if (!active.empty() && w.windowStart() < active.back().windowEnd()) {
+      throw std::invalid_argument("standstill at " + std::to_string(w.t_stop) +
+                                  " s overlaps the one before (or is out of order)");
+    }
+    active.push_back(w);
+  }
+  return active;
+}
+
+}  // namespace
+
+Trajectory::Trajectory(MotionKind kind, const Eigen::Matrix3d& body_nominal, uint64_t seed,
+                       const std::vector<TimeWarp>& stops)
+    : kind_(kind), body_nominal_(body_nominal), clock_{checkedStops(stops)} {
   std::mt19937_64 rng(seed * 7919 + 17);
   if (kind == MotionKind::kStreet) {
     // Forward drive at ~4.5 m/s with sway: accelerations of 0.5-2 m/s^2 on
@@ -112,9 +163,9 @@ BodyState Trajectory::at(double t) const {
     s.omega = body_nominal_.transpose() * s.omega;
     return s;
   }
-  if (!warp_.active()) return unwarped(t);
-  BodyState s = unwarped(warp_.tau(t));
-  const double r = warp_.rate(t), r_dot = warp_.rateDot(t);
+  if (clock_.stops.empty()) return unwarped(t);
+  BodyState s = unwarped(clock_.tau(t));
+  const double r = clock_.rate(t), r_dot = clock_.rateDot(t);
   s.t = t;
   s.a = s.a * (r * r) + s.v * r_dot;
   s.v *= r;

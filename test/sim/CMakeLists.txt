@@ -3,6 +3,8 @@ e2vins_add_gtest(test_sim_sequence SOURCES test_sim_sequence.cpp LIBS e2vins_sim
 e2vins_add_gtest(test_sim_stereo SOURCES test_sim_stereo.cpp LIBS e2vins_sim_core)
 # The handheld profile: clock faults, misstated IMU noise, rolling shutter, its options and outputs.
 e2vins_add_gtest(test_sim_handheld SOURCES test_sim_handheld.cpp LIBS e2vins_sim_core)
+# The stop_and_go scenario: its stops, the lead vehicle, junction_stop unchanged.
+e2vins_add_gtest(test_sim_stop_and_go SOURCES test_sim_stop_and_go.cpp LIBS e2vins_sim_core)
 # e2vins_sim --stereo run as a user would (no roscore): bag topics and the written config.
 if(TARGET e2vins_sim)
   e2vins_add_gtest(test_sim_stereo_bag SOURCES test_sim_stereo_bag.cpp LIBS e2vins_sim_core ${E2VINS_ROS_LIBRARIES})

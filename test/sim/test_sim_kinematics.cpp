@@ -118,7 +118,7 @@ TEST_P(KinematicsTest, StandstillKeepsDerivativesExactAndTheBodyAtRest) {
   warp.t_stop = 4.0;
   warp.wait = 6.0;
   warp.ramp = 2.0;
-  const Trajectory traj(MotionKind::kStreet, layout.body_nominal, 5, warp);
+  const Trajectory traj(MotionKind::kStreet, layout.body_nominal, 5, {warp});
   const double h = 1e-5;
   for (double t : {1.0, 2.0, 2.7, 3.5, 3.99, 4.0, 6.0, 9.99, 10.0, 10.01, 11.0, 11.9, 12.0, 14.0}) {
     const BodyState s = traj.at(t), sp = traj.at(t + h), sm = traj.at(t - h);
@@ -149,9 +149,10 @@ TEST_P(KinematicsTest, StandstillKeepsDerivativesExactAndTheBodyAtRest) {
 // A noise-free IMU integrated through the whole stop lands on the truth.
 TEST_P(KinematicsTest, NoiseFreeImuIntegratesThroughTheStandstill) {
   const Layout layout = makeLayout(GetParam());
-  const TimeWarp warp = scenarioWarp(Scenario::kJunctionStop, 1003, 40.0);
-  ASSERT_TRUE(warp.active());
-  const Trajectory traj(MotionKind::kStreet, layout.body_nominal, 1003, warp);
+  const std::vector<TimeWarp> stops = scenarioStops(Scenario::kJunctionStop, 1003, 40.0);
+  ASSERT_EQ(stops.size(), 1u);
+  const TimeWarp& warp = stops.front();
+  const Trajectory traj(MotionKind::kStreet, layout.body_nominal, 1003, stops);
   const BodyState integrated =
       integrateNoiseFreeImu(traj, warp.t_stop - warp.ramp - 0.5, warp.wait + 2 * warp.ramp + 1.0);
   const Eigen::Vector3d p = integrated.p, v = integrated.v;
@@ -387,9 +388,11 @@ TEST(SpeedProfile, DistanceIsTheExactIntegralAndStopsAreStops) {
 
 TEST(Scenario, WarpsAreDrawnInTheirRangesAndStreetHasNone) {
   for (uint64_t seed = 0; seed < 50; ++seed) {
-    EXPECT_FALSE(scenarioWarp(Scenario::kStreet, seed, 40.0).active());
-    EXPECT_FALSE(scenarioWarp(Scenario::kMoversFromStart, seed, 40.0).active());
-    const TimeWarp w = scenarioWarp(Scenario::kJunctionStop, seed, 40.0);
+    EXPECT_TRUE(scenarioStops(Scenario::kStreet, seed, 40.0).empty());
+    EXPECT_TRUE(scenarioStops(Scenario::kMoversFromStart, seed, 40.0).empty());
+    const std::vector<TimeWarp> stops = scenarioStops(Scenario::kJunctionStop, seed, 40.0);
+    ASSERT_EQ(stops.size(), 1u);
+    const TimeWarp& w = stops.front();
     ASSERT_TRUE(w.active());
     EXPECT_GE(w.wait, 5.0);
     EXPECT_LE(w.wait, 12.0);
@@ -426,8 +429,10 @@ TEST(Scenario, ScenesHaveTheirMovers) {
   }
   EXPECT_GE(close_early, 3);
 
-  const TimeWarp warp = scenarioWarp(Scenario::kJunctionStop, 7, 30.0);
-  const Trajectory stopping(MotionKind::kStreet, layout.body_nominal, 7, warp);
+  const std::vector<TimeWarp> stops = scenarioStops(Scenario::kJunctionStop, 7, 30.0);
+  ASSERT_EQ(stops.size(), 1u);
+  const TimeWarp& warp = stops.front();
+  const Trajectory stopping(MotionKind::kStreet, layout.body_nominal, 7, stops);
   const Scene junction = Scene::build(DynamicLevel::kLow, 7, 30.0, stopping, Scenario::kJunctionStop);
   const double t_mid = warp.t_stop + 0.5 * warp.wait;
   const Eigen::Vector3d camera = stopping.at(t_mid).p;

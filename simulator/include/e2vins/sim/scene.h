@@ -39,17 +39,30 @@ class SpeedProfile {
 
 // An agent moves its box centre along a fixed unit direction.
 struct Agent {
-  std::string kind;  // "car_oncoming", "car_overtaking", "car_crossing", "pedestrian_crossing", ...
+  std::string kind;  // "car_oncoming", "car_overtaking", "car_crossing", "pedestrian_crossing", "bus_lead", ...
   Eigen::Vector3d half_size = Eigen::Vector3d::Ones();  // world-axis half extents
-  Eigen::Vector3d start = Eigen::Vector3d::Zero();      // centre at t = 0
+  Eigen::Vector3d start = Eigen::Vector3d::Zero();      // centre at clock time 0
   Eigen::Vector3d direction = Eigen::Vector3d::UnitX();
   SpeedProfile profile;
+  // The clock the profile and the drift run on. stop_and_go's lead vehicle
+  // takes the camera's (it brakes, waits and pulls away with the camera);
+  // every other agent keeps the true clock (no stops).
+  WarpedClock clock;
+  // Extra travel along direction (m) on that clock: the lead's gap to the
+  // camera wanders. Zero for every other agent.
+  SineSum drift;
   int texture = 0;
   float gain = 1.0f;
   Eigen::Vector2f tex_offset = Eigen::Vector2f::Zero();
 
-  Eigen::Vector3d center(double t) const { return start + direction * profile.distance(t); }
-  double speed(double t) const { return profile.speed(t); }
+  Eigen::Vector3d center(double t) const {
+    const double u = clock.tau(t);
+    return start + direction * (profile.distance(u) + drift.value(u));
+  }
+  double speed(double t) const {
+    const double u = clock.tau(t);
+    return (profile.speed(u) + drift.rate(u)) * clock.rate(t);
+  }
 };
 
 struct StaticBox {

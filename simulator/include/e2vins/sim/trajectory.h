@@ -6,6 +6,7 @@
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <vector>
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -48,6 +49,26 @@ struct TimeWarp {
   double rate(double t) const;     // d tau / dt
   double rateDot(double t) const;  // d^2 tau / dt^2
   double resumeTime() const { return t_stop + wait; }  // the camera starts moving again
+  double windowStart() const { return t_stop - ramp; }   // braking begins
+  double windowEnd() const { return resumeTime() + ramp; }  // cruising again
+};
+
+// A clock held back by several standstills: active TimeWarps sorted by
+// t_stop with disjoint windows [windowStart(), windowEnd()]. At t it is the
+// warp of the last stop whose window has begun, less the wait + ramp that
+// each earlier stop held it back. Evaluating that one warp, not a sum over
+// the stops (as the handheld's StopSchedule does), keeps a lone stop exactly
+// its TimeWarp: one-stop sequences stay bit-identical. No stops: the true clock.
+struct WarpedClock {
+  std::vector<TimeWarp> stops;
+  double tau(double t) const;
+  double rate(double t) const;     // d tau / dt
+  double rateDot(double t) const;  // d^2 tau / dt^2
+  bool stoppedAt(double t) const;  // inside some stop's wait
+
+ private:
+  // The last stop whose window begins at or before t, or -1 before the first.
+  int current(double t) const;
 };
 
 class HandheldMotion;
@@ -57,14 +78,20 @@ class Trajectory {
  public:
   // body_nominal: world <- body attitude when all Euler angles are zero
   // (e.g. a z-down body frame for the VIODE layout). The seed varies phases.
-  Trajectory(MotionKind kind, const Eigen::Matrix3d& body_nominal, uint64_t seed, const TimeWarp& warp = {});
-  // The handheld walk (kind kHandheld); its pauses are part of the walk, warp() stays inactive.
+  // stops: standstills in time order (inactive ones are ignored); throws
+  // std::invalid_argument when their windows overlap.
+  Trajectory(MotionKind kind, const Eigen::Matrix3d& body_nominal, uint64_t seed,
+             const std::vector<TimeWarp>& stops = {});
+  // The handheld walk (kind kHandheld); its pauses are part of the walk, stops() stays empty.
   Trajectory(const WalkParams& walk, const Eigen::Matrix3d& body_nominal);
 
   BodyState at(double t) const;
   MotionKind kind() const { return kind_; }
-  const TimeWarp& warp() const { return warp_; }
-  // Mean forward speed along the street (0 for the rotation motion).
+  const std::vector<TimeWarp>& stops() const { return clock_.stops; }
+  // The warped clock the base motion runs on (the true clock without stops).
+  const WarpedClock& clock() const { return clock_; }
+  // Mean forward speed along the street (0 for the rotation motion): the
+  // body's x sways about meanSpeed() * clock().tau(t).
   double meanSpeed() const { return mean_speed_; }
   // The walk of a kHandheld trajectory, null otherwise.
   const HandheldMotion* handheld() const { return handheld_.get(); }
@@ -74,7 +101,7 @@ class Trajectory {
 
   MotionKind kind_;
   Eigen::Matrix3d body_nominal_;
-  TimeWarp warp_;
+  WarpedClock clock_;
   double mean_speed_ = 0.0;
   double height_ = 1.5;
   SineSum x_, y_, z_, yaw_, pitch_, roll_;
