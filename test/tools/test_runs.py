@@ -23,6 +23,12 @@ class ParseNameTest(unittest.TestCase):
         p = parse_name("viode_mid_s1_events")
         self.assertEqual((p["sequence"], p["level"], p["mode"]), ("viode_s1", "mid", "events"))
 
+    def test_scenario_names(self):
+        for scenario in ("junction_stop", "stop_and_go"):
+            p = parse_name("ecmd_%s_high_s1000_off" % scenario)
+            self.assertEqual((p["sequence"], p["level"], p["scenario"], p["seed"], p["mode"]),
+                             ("ecmd_%s_s1000" % scenario, "high", scenario, 1000, "off"))
+
     def test_no_level(self):
         p = parse_name("Dense_street_day_easy_a")
         self.assertEqual((p["sequence"], p["level"]), ("Dense_street_day_easy_a", ""))

@@ -23,7 +23,7 @@ DEFAULT_SIM = os.path.join(REPO, "tools", "e2vins_sim")
 # e2vins_sim's --layout, --level and --scenario choices
 SIM_LAYOUTS = ("ecmd", "viode")
 SIM_LEVELS = ("none", "low", "mid", "high")
-SIM_SCENARIOS = ("street", "movers_from_start", "junction_stop")
+SIM_SCENARIOS = ("street", "movers_from_start", "junction_stop", "stop_and_go")
 # Seeds below this tune the system, seeds from it on are held out to measure
 # the targets (--tuning / --heldout).
 HELDOUT_MIN_SEED = 1000

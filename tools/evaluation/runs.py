@@ -21,7 +21,7 @@ KNOWN_MODES = ("off", "residual", "events")
 KNOWN_LEVELS = ("none", "low", "mid", "high")
 KNOWN_LAYOUTS = ("ecmd", "viode", "sim", "euroc")
 # e2vins_sim --scenario; recognized right after the layout
-KNOWN_SCENARIOS = ("street", "movers_from_start", "junction_stop")
+KNOWN_SCENARIOS = ("street", "movers_from_start", "junction_stop", "stop_and_go")
 
 TRAJECTORY_FILE = "trajectory_tum.txt"
 SUMMARY_FILE = "summary.json"
