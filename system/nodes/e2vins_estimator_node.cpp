@@ -1,12 +1,14 @@
 // ROS adapter around the back half of e2vins::Pipeline: IMU, tracked features
 // (~feature) and dynamicity maps (~dynamicity) in; odometry, path, tf, point
-// cloud and the feature-weights image out; files into output_path (or, when
-// that cannot be written, a fallback folder named in a warning).
+// cloud and the feature-weights image out, and the latest state at IMU rate
+// (~imu_propagate); files into output_path (or, when that cannot be
+// written, a fallback folder named in a warning).
 // Config: `rosrun e2vins e2vins_estimator_node config.yaml` or ~config_file.
 // Private parameters: ~mode (off | residual | events), ~world_frame [world],
 // ~body_frame [body] (tf and message frame ids), ~vins_topics [false]: also
-// publish under VINS-Fusion's names (<ns>/vins_estimator/odometry, path,
-// point_cloud, image_track) for its rviz configs and scripts.
+// publish under VINS-Fusion's names (<ns>/vins_estimator/odometry,
+// imu_propagate, path, point_cloud, image_track) for its rviz configs and
+// scripts.
 #include <deque>
 #include <memory>
 #include <stdexcept>
@@ -56,6 +58,7 @@ class EstimatorNode {
       throw std::runtime_error("~world_frame '" + world_frame_ + "' and ~body_frame '" + body_frame_ +
                                "' must be two different non-empty names");
     odometry_pub_ = pnh.advertise<nav_msgs::Odometry>("odometry", 100);
+    imu_propagate_pub_ = pnh.advertise<nav_msgs::Odometry>("imu_propagate", 1000);
     path_pub_ = pnh.advertise<nav_msgs::Path>("path", 10);
     cloud_pub_ = pnh.advertise<sensor_msgs::PointCloud>("point_cloud", 10);
     weights_pub_ = pnh.advertise<sensor_msgs::Image>("feature_weights", 10);
@@ -63,10 +66,11 @@ class EstimatorNode {
     ros::NodeHandle vins(nh, "vins_estimator");
     if (pnh.param("vins_topics", false) && vins.getNamespace() != pnh.getNamespace()) {
       vins_odometry_pub_ = vins.advertise<nav_msgs::Odometry>("odometry", 100);
+      vins_imu_propagate_pub_ = vins.advertise<nav_msgs::Odometry>("imu_propagate", 1000);
       vins_path_pub_ = vins.advertise<nav_msgs::Path>("path", 10);
       vins_cloud_pub_ = vins.advertise<sensor_msgs::PointCloud>("point_cloud", 10);
       vins_image_pub_ = vins.advertise<sensor_msgs::Image>("image_track", 10);
-      ROS_INFO("e2vins_estimator: also publishing %s/{odometry,path,point_cloud,image_track}",
+      ROS_INFO("e2vins_estimator: also publishing %s/{odometry,imu_propagate,path,point_cloud,image_track}",
                vins.getNamespace().c_str());
     }
     use_imu_ = config.use_imu;
@@ -87,6 +91,7 @@ class EstimatorNode {
   static PipelineOptions backHalfOptions() {
     PipelineOptions options;
     options.run_front_ends = false;
+    options.imu_rate_state = true;
     return options;
   }
 
@@ -95,6 +100,20 @@ class EstimatorNode {
     pipeline_.addImu(sample);
     last_imu_t_ = std::max(last_imu_t_, sample.t);
     processReady();
+    publishImuRateState();
+  }
+
+  // Between frames the newest solved state carried on by each IMU sample, as
+  // VINS-Fusion's imu_propagate: for control loops faster than the camera.
+  void publishImuRateState() {
+    TimedPose pose;
+    Eigen::Vector3d velocity;
+    if (!pipeline_.takeImuRateState(&pose, &velocity) || !pose.p.allFinite() || !velocity.allFinite()) return;
+    ros::Time stamp;
+    stamp.fromSec(pose.t);
+    imu_propagate_pub_.publish(odometry_msg::toMsg(pose, velocity, stamp, world_frame_, body_frame_));
+    if (vins_imu_propagate_pub_)
+      vins_imu_propagate_pub_.publish(odometry_msg::toMsg(pose, velocity, stamp, world_frame_, world_frame_));
   }
 
   void onFeatures(const sensor_msgs::PointCloudConstPtr& msg) {
@@ -236,9 +255,9 @@ class EstimatorNode {
   std::unique_ptr<RunOutputs> outputs_;
   Pipeline pipeline_;
   std::string world_frame_, body_frame_;
-  ros::Publisher odometry_pub_, path_pub_, cloud_pub_, weights_pub_;
+  ros::Publisher odometry_pub_, imu_propagate_pub_, path_pub_, cloud_pub_, weights_pub_;
   // With ~vins_topics only (empty publishers otherwise).
-  ros::Publisher vins_odometry_pub_, vins_path_pub_, vins_cloud_pub_, vins_image_pub_;
+  ros::Publisher vins_odometry_pub_, vins_imu_propagate_pub_, vins_path_pub_, vins_cloud_pub_, vins_image_pub_;
   ros::Subscriber imu_sub_, feature_sub_, map_sub_, image_sub_;
   tf2_ros::TransformBroadcaster tf_broadcaster_;
   struct PendingFrame {

@@ -95,6 +95,15 @@ std::vector<std::string> Pipeline::takeLog() {
   return lines;
 }
 
+bool Pipeline::takeImuRateState(TimedPose* pose, Eigen::Vector3d* velocity_world) {
+  std::lock_guard<std::mutex> lock(back_end_mutex_);
+  if (!imu_rate_state_.fresh) return false;
+  imu_rate_state_.fresh = false;
+  *pose = imu_rate_state_.pose;
+  *velocity_world = imu_rate_state_.velocity;
+  return true;
+}
+
 void Pipeline::resetAll(const std::string& reason) {
   // The frames already handed over finish first: nothing accepted is lost.
   back_end_->waitIdle();
@@ -106,6 +115,7 @@ void Pipeline::resetAll(const std::string& reason) {
   {
     std::lock_guard<std::mutex> lock(back_end_mutex_);
     snapshots_.clear();
+    imu_rate_state_.fresh = false;
   }
   log("reset: " + reason);
   ++stats_.resets;
@@ -157,7 +167,18 @@ void Pipeline::addImu(const ImuSample& sample) {
   }
   ++stats_.imu_samples;
   last_imu_t_ = sample.t;
-  imu_for_back_end_.push_back(sample);
+  if (options_.imu_rate_state) {
+    back_end_->submit([this, sample] {
+      estimator_->addImu(sample);
+      if (!estimator_->latestStateValid()) return;
+      std::lock_guard<std::mutex> lock(back_end_mutex_);
+      imu_rate_state_.pose = estimator_->latestPose();
+      imu_rate_state_.velocity = estimator_->latestVelocity();
+      imu_rate_state_.fresh = true;
+    });
+  } else {
+    imu_for_back_end_.push_back(sample);
+  }
   if (init_motion_check_) tracker_gyro_.add(sample);
   if (events_) events_->addImu(sample);
 }

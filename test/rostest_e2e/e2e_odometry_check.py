@@ -14,10 +14,13 @@ estimator's odometry while the simulator bag plays at 1x, then checks that
     world-frame velocity, as VINS-Fusion's own;
   - the ATE RMSE after SE(3) alignment (Umeyama) against groundtruth.txt is
     below ~max_ate_fraction of the ground-truth path length over the
-    evaluated span.
+    evaluated span;
+  - with imu_propagate_topic set: the state at IMU rate comes faster than
+    min_imu_rate (by stamps), world -> body, and stays close to the frames'
+    odometry between them.
 
 Private parameters: groundtruth (TUM file, required), odometry_topic,
-vins_odometry_topic (empty: not checked), min_rate, max_rate, max_ate_fraction, max_start_delay (s of bag time from the
+vins_odometry_topic and imu_propagate_topic (empty: not checked), min_rate, min_imu_rate, max_rate, max_ate_fraction, max_start_delay (s of bag time from the
 first ground-truth pose to the first odometry), drain (s of wall time to wait
 after the bag clock reached the end), timeout (s of wall time overall).
 The figures are printed so that the test log records them.
@@ -56,8 +59,9 @@ PKG = "e2vins"
 class Recorder:
     """Odometry and bag clock as they arrive (callbacks run on rospy threads)."""
 
-    def __init__(self, odometry_topic, vins_odometry_topic=""):
+    def __init__(self, odometry_topic, vins_odometry_topic="", imu_propagate_topic=""):
         self.lock = threading.Lock()
+        self.imu_stamps, self.imu_positions, self.imu_frames = [], [], set()
         self.stamps, self.positions, self.quaternions, self.twists = [], [], [], []
         self.vins = {}  # stamp -> (frame_id, child_frame_id, position, twist) on VINS-Fusion's topic
         self.arrival_wall, self.lag, self.nsec = [], [], []
@@ -68,6 +72,15 @@ class Recorder:
         rospy.Subscriber("/clock", Clock, self.on_clock, queue_size=10)
         if vins_odometry_topic:
             rospy.Subscriber(vins_odometry_topic, Odometry, self.on_vins_odometry, queue_size=1000)
+        if imu_propagate_topic:
+            rospy.Subscriber(imu_propagate_topic, Odometry, self.on_imu_propagate, queue_size=5000)
+
+    def on_imu_propagate(self, msg):
+        p = msg.pose.pose.position
+        with self.lock:
+            self.imu_stamps.append(msg.header.stamp.to_sec())
+            self.imu_positions.append([p.x, p.y, p.z])
+            self.imu_frames.add((msg.header.frame_id, msg.child_frame_id))
 
     def on_clock(self, msg):
         with self.lock:
@@ -130,7 +143,9 @@ class EndToEndOdometryTest(unittest.TestCase):
             raise tm.TrajectoryError("e2e_odometry_check: private parameter ~groundtruth is not set")
         cls.gt_stamps, cls.gt_positions = tm.read_tum(cls.gt_path)
         cls.vins_topic = param("vins_odometry_topic", "")
-        cls.recorder = Recorder(param("odometry_topic", "/e2vins_estimator/odometry"), cls.vins_topic)
+        cls.imu_topic = param("imu_propagate_topic", "")
+        cls.recorder = Recorder(param("odometry_topic", "/e2vins_estimator/odometry"), cls.vins_topic,
+                                cls.imu_topic)
         bag_end = cls.gt_stamps[-1]
         drain, timeout = float(param("drain", 3.0)), float(param("timeout", 120.0))
         started = time.monotonic()
@@ -163,6 +178,9 @@ class EndToEndOdometryTest(unittest.TestCase):
             cls.arrival = np.array(r.arrival_wall)
             cls.lag = np.array(r.lag)
             cls.bad = list(r.bad)
+            cls.imu_stamps = np.array(r.imu_stamps)
+            cls.imu_positions = np.array(r.imu_positions).reshape(-1, 3)
+            cls.imu_frames = set(r.imu_frames)
         print("e2e: %s; %d odometry messages" % (cls.reason, len(cls.stamps)))
 
     def require_odometry(self, minimum=30):
@@ -236,6 +254,25 @@ class EndToEndOdometryTest(unittest.TestCase):
             matched += 1
         print("e2e: %d of %d odometry messages also on %s" % (matched, len(self.nsec), self.vins_topic))
         self.assertGreaterEqual(matched, len(self.nsec) - 2)
+
+    def test_imu_rate_state(self):
+        """imu_propagate: the latest state at IMU rate, between the frames' odometry."""
+        if not self.imu_topic:
+            self.skipTest("no imu_propagate_topic")
+        self.require_odometry()
+        n = len(self.imu_stamps)
+        self.assertGreaterEqual(n, 100, "only %d messages on %s" % (n, self.imu_topic))
+        self.assertEqual(self.imu_frames, {("world", "body")})
+        self.assertTrue(np.all(np.diff(self.imu_stamps) > 0), "stamps not increasing")
+        rate = (n - 1) / (self.imu_stamps[-1] - self.imu_stamps[0])
+        odometry_at, inside = tm.interpolate_positions(self.stamps, self.positions, self.imu_stamps)
+        gaps = np.linalg.norm(self.imu_positions[inside] - odometry_at[inside], axis=1)
+        print("e2e: %s %.1f Hz by stamps (%d messages); off the frames' odometry by median %.3f m, "
+              "95th percentile %.3f m" % (self.imu_topic, rate, n, np.median(gaps), np.percentile(gaps, 95)))
+        self.assertGreater(rate, float(param("min_imu_rate", 150.0)))
+        self.assertGreaterEqual(inside.sum(), n // 2)
+        self.assertLess(np.median(gaps), 0.05)
+        self.assertLess(np.percentile(gaps, 95), 0.3)
 
     def test_ate_against_ground_truth(self):
         self.require_odometry()

@@ -138,6 +138,7 @@ class Estimator {
 
   bool initialized() const { return initialized_; }
   // Latest IMU-propagated state (valid once initialized).
+  bool latestStateValid() const { return initialized_ && latest_.valid(); }
   TimedPose latestPose() const;
   Eigen::Vector3d latestVelocity() const { return latest_.velocity(); }
   Eigen::Vector3d latestAccBias() const { return latest_.accBias(); }

@@ -48,6 +48,10 @@ struct PipelineOptions {
   // false: back half only (the estimator node gets features and dynamicity
   // maps from the tracker and event front-end nodes).
   bool run_front_ends = true;
+  // Each IMU sample goes to the estimator at once (not with the next frame),
+  // so that the latest state propagated at IMU rate can be taken after each
+  // sample (takeImuRateState); results are the same either way.
+  bool imu_rate_state = false;
   // A frame waits at most this long (data time) for the events that cover it.
   double max_event_wait = 0.1;
   // Without any events for this long after the first frame, run on without
@@ -144,6 +148,10 @@ class Pipeline {
   bool eventsExpected() const;
   // Log lines (warnings said once, resets) produced since the last call.
   std::vector<std::string> takeLog();
+  // With imu_rate_state: the estimator's latest state propagated to the
+  // newest IMU sample it has (body pose, world-frame velocity), if it is
+  // initialized and the state is new since the last call.
+  bool takeImuRateState(TimedPose* pose, Eigen::Vector3d* velocity_world);
 
  private:
   struct PendingImage {
@@ -229,6 +237,11 @@ class Pipeline {
   std::mutex back_end_mutex_;
   std::deque<BackEndOutcome> finished_;             // guarded
   std::map<uint64_t, MotionSnapshot> snapshots_;     // guarded; by frame number
+  struct ImuRateState {
+    TimedPose pose;
+    Eigen::Vector3d velocity = Eigen::Vector3d::Zero();
+    bool fresh = false;
+  } imu_rate_state_;                                 // guarded
   // Last: its thread uses the members above, so it is joined first.
   std::unique_ptr<SerialWorker> back_end_;
 };
