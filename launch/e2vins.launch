@@ -26,9 +26,10 @@
   <arg name="gt_align" default="true" doc="overlay the ground truth on the estimator's first pose"/>
   <arg name="gt_out" default="" doc="write the ground truth received on gt_topic to this TUM file at shutdown"/>
   <arg name="output" default="screen" doc="screen | log"/>
-  <arg name="vins_topics" default="false" doc="also publish under VINS-Fusion's names (/vins_estimator/odometry, path, point_cloud, image_track)"/>
+  <arg name="vins_topics" default="false" doc="also publish under VINS-Fusion's names (/vins_estimator/odometry, imu_propagate, camera_pose, extrinsic, path, point_cloud, image_track)"/>
   <arg name="world_frame" default="world" doc="frame of odometry, path, point cloud; parent of the tf"/>
   <arg name="body_frame" default="body" doc="child frame of odometry and tf (the IMU)"/>
+  <arg name="camera_frame" default="camera" doc="cam0: child of camera_pose, extrinsic and the tf body -> camera"/>
 
   <!-- roslaunch stops with "arg '<the name below>' is not defined" -->
   <group if="$(eval arg('config') == '')">
@@ -58,6 +59,7 @@
     <param name="vins_topics" value="$(arg vins_topics)"/>
     <param name="world_frame" type="str" value="$(arg world_frame)"/>
     <param name="body_frame" type="str" value="$(arg body_frame)"/>
+    <param name="camera_frame" type="str" value="$(arg camera_frame)"/>
     <remap from="feature" to="/feature_tracker/feature"/>
     <remap from="~feature" to="/feature_tracker/feature"/>
     <remap from="dynamicity" to="/event_frontend/dynamicity"/>

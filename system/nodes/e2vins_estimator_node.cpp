@@ -5,10 +5,10 @@
 // written, a fallback folder named in a warning).
 // Config: `rosrun e2vins e2vins_estimator_node config.yaml` or ~config_file.
 // Private parameters: ~mode (off | residual | events), ~world_frame [world],
-// ~body_frame [body] (tf and message frame ids), ~vins_topics [false]: also
-// publish under VINS-Fusion's names (<ns>/vins_estimator/odometry,
-// imu_propagate, path, point_cloud, image_track) for its rviz configs and
-// scripts.
+// ~body_frame [body], ~camera_frame [camera] (tf and message frame ids),
+// ~vins_topics [false]: also publish under VINS-Fusion's names
+// (<ns>/vins_estimator/odometry, imu_propagate, camera_pose, extrinsic, path,
+// point_cloud, image_track) for its rviz configs and scripts.
 #include <deque>
 #include <memory>
 #include <stdexcept>
@@ -54,11 +54,15 @@ class EstimatorNode {
       : config_(config), outputs_(std::move(outputs)), pipeline_(config, outputs_.get(), backHalfOptions()) {
     world_frame_ = pnh.param<std::string>("world_frame", "world");
     body_frame_ = pnh.param<std::string>("body_frame", "body");
-    if (world_frame_.empty() || body_frame_.empty() || world_frame_ == body_frame_)
-      throw std::runtime_error("~world_frame '" + world_frame_ + "' and ~body_frame '" + body_frame_ +
-                               "' must be two different non-empty names");
+    camera_frame_ = pnh.param<std::string>("camera_frame", "camera");
+    if (world_frame_.empty() || body_frame_.empty() || camera_frame_.empty() || world_frame_ == body_frame_ ||
+        camera_frame_ == body_frame_ || camera_frame_ == world_frame_)
+      throw std::runtime_error("~world_frame '" + world_frame_ + "', ~body_frame '" + body_frame_ +
+                               "' and ~camera_frame '" + camera_frame_ + "' must be three different non-empty names");
     odometry_pub_ = pnh.advertise<nav_msgs::Odometry>("odometry", 100);
     imu_propagate_pub_ = pnh.advertise<nav_msgs::Odometry>("imu_propagate", 1000);
+    camera_pose_pub_ = pnh.advertise<nav_msgs::Odometry>("camera_pose", 100);
+    extrinsic_pub_ = pnh.advertise<nav_msgs::Odometry>("extrinsic", 100);
     path_pub_ = pnh.advertise<nav_msgs::Path>("path", 10);
     cloud_pub_ = pnh.advertise<sensor_msgs::PointCloud>("point_cloud", 10);
     weights_pub_ = pnh.advertise<sensor_msgs::Image>("feature_weights", 10);
@@ -67,10 +71,13 @@ class EstimatorNode {
     if (pnh.param("vins_topics", false) && vins.getNamespace() != pnh.getNamespace()) {
       vins_odometry_pub_ = vins.advertise<nav_msgs::Odometry>("odometry", 100);
       vins_imu_propagate_pub_ = vins.advertise<nav_msgs::Odometry>("imu_propagate", 1000);
+      vins_camera_pose_pub_ = vins.advertise<nav_msgs::Odometry>("camera_pose", 100);
+      vins_extrinsic_pub_ = vins.advertise<nav_msgs::Odometry>("extrinsic", 100);
       vins_path_pub_ = vins.advertise<nav_msgs::Path>("path", 10);
       vins_cloud_pub_ = vins.advertise<sensor_msgs::PointCloud>("point_cloud", 10);
       vins_image_pub_ = vins.advertise<sensor_msgs::Image>("image_track", 10);
-      ROS_INFO("e2vins_estimator: also publishing %s/{odometry,imu_propagate,path,point_cloud,image_track}",
+      ROS_INFO("e2vins_estimator: also publishing %s/{odometry,imu_propagate,camera_pose,extrinsic,path,point_cloud,"
+               "image_track}",
                vins.getNamespace().c_str());
     }
     use_imu_ = config.use_imu;
@@ -211,14 +218,8 @@ class EstimatorNode {
     path_pub_.publish(path_);
     if (vins_path_pub_) vins_path_pub_.publish(path_);
 
-    geometry_msgs::TransformStamped transform;
-    transform.header = odometry.header;
-    transform.child_frame_id = body_frame_;
-    transform.transform.translation.x = odometry.pose.pose.position.x;
-    transform.transform.translation.y = odometry.pose.pose.position.y;
-    transform.transform.translation.z = odometry.pose.pose.position.z;
-    transform.transform.rotation = odometry.pose.pose.orientation;
-    tf_broadcaster_.sendTransform(transform);
+    tf_broadcaster_.sendTransform(transformOf(odometry.pose.pose, stamp, world_frame_, body_frame_));
+    publishCamera(report, stamp);
 
     sensor_msgs::PointCloud cloud;
     cloud.header = odometry.header;
@@ -247,6 +248,38 @@ class EstimatorNode {
     if (++frames_ % 20 == 0) outputs_->flush();
   }
 
+  // The camera's pose (pose only: no twist) and the extrinsic in use, as
+  // VINS-Fusion's camera_pose and extrinsic, and the tf body -> camera.
+  void publishCamera(const FrameReport& report, const ros::Time& stamp) {
+    const Eigen::Vector3d no_twist = Eigen::Vector3d::Zero();
+    const TimedPose camera = odometry_msg::cameraPose(report.pose, report.body_T_cam0);
+    const TimedPose extrinsic = odometry_msg::extrinsicPose(report.t, report.body_T_cam0);
+    const nav_msgs::Odometry camera_msg = odometry_msg::toMsg(camera, no_twist, stamp, world_frame_, camera_frame_);
+    const nav_msgs::Odometry extrinsic_msg =
+        odometry_msg::toMsg(extrinsic, no_twist, stamp, body_frame_, camera_frame_);
+    camera_pose_pub_.publish(camera_msg);
+    extrinsic_pub_.publish(extrinsic_msg);
+    // VINS-Fusion labels both with its world frame only.
+    if (vins_camera_pose_pub_)
+      vins_camera_pose_pub_.publish(odometry_msg::toMsg(camera, no_twist, stamp, world_frame_, world_frame_));
+    if (vins_extrinsic_pub_)
+      vins_extrinsic_pub_.publish(odometry_msg::toMsg(extrinsic, no_twist, stamp, world_frame_, world_frame_));
+    tf_broadcaster_.sendTransform(transformOf(extrinsic_msg.pose.pose, stamp, body_frame_, camera_frame_));
+  }
+
+  static geometry_msgs::TransformStamped transformOf(const geometry_msgs::Pose& pose, const ros::Time& stamp,
+                                                     const std::string& parent, const std::string& child) {
+    geometry_msgs::TransformStamped transform;
+    transform.header.stamp = stamp;
+    transform.header.frame_id = parent;
+    transform.child_frame_id = child;
+    transform.transform.translation.x = pose.position.x;
+    transform.transform.translation.y = pose.position.y;
+    transform.transform.translation.z = pose.position.z;
+    transform.transform.rotation = pose.orientation;
+    return transform;
+  }
+
   struct TimedMap {
     double t;
     cv::Mat map;  // dynamicity (CV_32F) or, for images_, the gray frame
@@ -254,10 +287,12 @@ class EstimatorNode {
   Config config_;
   std::unique_ptr<RunOutputs> outputs_;
   Pipeline pipeline_;
-  std::string world_frame_, body_frame_;
-  ros::Publisher odometry_pub_, imu_propagate_pub_, path_pub_, cloud_pub_, weights_pub_;
+  std::string world_frame_, body_frame_, camera_frame_;
+  ros::Publisher odometry_pub_, imu_propagate_pub_, camera_pose_pub_, extrinsic_pub_, path_pub_, cloud_pub_,
+      weights_pub_;
   // With ~vins_topics only (empty publishers otherwise).
-  ros::Publisher vins_odometry_pub_, vins_imu_propagate_pub_, vins_path_pub_, vins_cloud_pub_, vins_image_pub_;
+  ros::Publisher vins_odometry_pub_, vins_imu_propagate_pub_, vins_camera_pose_pub_, vins_extrinsic_pub_,
+      vins_path_pub_, vins_cloud_pub_, vins_image_pub_;
   ros::Subscriber imu_sub_, feature_sub_, map_sub_, image_sub_;
   tf2_ros::TransformBroadcaster tf_broadcaster_;
   struct PendingFrame {

@@ -25,6 +25,26 @@ inline Eigen::Vector3d velocityInBody(const Eigen::Quaterniond& q_wb, const Eige
   return q_wb.normalized().conjugate() * v_w;
 }
 
+// The camera's pose in the world from the body's and the body <- camera
+// extrinsic: T_wc = T_wb T_bc.
+inline TimedPose cameraPose(const TimedPose& body, const Eigen::Matrix4d& body_T_cam) {
+  TimedPose cam;
+  cam.t = body.t;
+  const Eigen::Quaterniond q_wb = body.q.normalized();
+  cam.q = (q_wb * Eigen::Quaterniond(Eigen::Matrix3d(body_T_cam.block<3, 3>(0, 0)))).normalized();
+  cam.p = body.p + q_wb * Eigen::Vector3d(body_T_cam.block<3, 1>(0, 3));
+  return cam;
+}
+
+// The extrinsic as a pose (of the camera in the body frame).
+inline TimedPose extrinsicPose(double t, const Eigen::Matrix4d& body_T_cam) {
+  TimedPose pose;
+  pose.t = t;
+  pose.q = Eigen::Quaterniond(Eigen::Matrix3d(body_T_cam.block<3, 3>(0, 0))).normalized();
+  pose.p = body_T_cam.block<3, 1>(0, 3);
+  return pose;
+}
+
 inline nav_msgs::Odometry toMsg(const TimedPose& pose, const Eigen::Vector3d& velocity_world, const ros::Time& stamp,
                                 const std::string& world_frame, const std::string& child_frame) {
   nav_msgs::Odometry msg;

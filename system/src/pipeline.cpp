@@ -485,6 +485,7 @@ Pipeline::BackEndOutcome Pipeline::runBackEnd(const FeatureFrame& frame, FrameRe
       report.pose_valid = true;
       report.pose = result.pose;
       report.velocity = result.velocity;
+      report.body_T_cam0 = estimator_->bodyTCam();
       if (outputs_) outputs_->writePose(result.pose);
     } else {
       outcome.pose_not_finite = true;

@@ -1,5 +1,6 @@
 // The ROS adapters of the nodes that need no master: the odometry message
-// (REP 105: twist in the child frame) and which config file a node reads.
+// (REP 105: twist in the child frame), the camera pose, and which config
+// file a node reads.
 #include <cmath>
 #include <string>
 #include <vector>
@@ -54,6 +55,23 @@ TEST(OdometryMsg, WorldAsChildKeepsTheWorldVelocity) {
       odometry_msg::toMsg(yawed(M_PI / 2), Eigen::Vector3d(2, 0, 0), ros::Time(1, 0), "world", "world");
   EXPECT_NEAR(msg.twist.twist.linear.x, 2.0, 1e-12);
   EXPECT_NEAR(msg.twist.twist.linear.y, 0.0, 1e-12);
+}
+
+TEST(OdometryMsg, CameraPoseIsTheBodyPoseTimesTheExtrinsic) {
+  // Body yawed +90 deg at (1, 2, 3); the camera 0.1 m along the body's x axis,
+  // looking along it (z forward, x right, y down).
+  Eigen::Matrix4d body_T_cam = Eigen::Matrix4d::Identity();
+  body_T_cam.block<3, 3>(0, 0) << 0, 0, 1, -1, 0, 0, 0, -1, 0;
+  body_T_cam.block<3, 1>(0, 3) = Eigen::Vector3d(0.1, 0, 0);
+  const TimedPose camera = odometry_msg::cameraPose(yawed(M_PI / 2), body_T_cam);
+  EXPECT_DOUBLE_EQ(camera.t, 12.5);
+  EXPECT_LT((camera.p - Eigen::Vector3d(1, 2.1, 3)).norm(), 1e-12);
+  // The camera looks along the world's y axis; its x (right) is world +x.
+  EXPECT_LT((camera.q * Eigen::Vector3d::UnitZ() - Eigen::Vector3d::UnitY()).norm(), 1e-12);
+  EXPECT_LT((camera.q * Eigen::Vector3d::UnitX() - Eigen::Vector3d::UnitX()).norm(), 1e-12);
+  const TimedPose extrinsic = odometry_msg::extrinsicPose(3.0, body_T_cam);
+  EXPECT_LT((extrinsic.p - Eigen::Vector3d(0.1, 0, 0)).norm(), 1e-15);
+  EXPECT_LT((extrinsic.q.toRotationMatrix() - body_T_cam.block<3, 3>(0, 0)).norm(), 1e-12);
 }
 
 const std::string kParam = "/from/param.yaml";

@@ -15,17 +15,20 @@ estimator's odometry while the simulator bag plays at 1x, then checks that
   - the ATE RMSE after SE(3) alignment (Umeyama) against groundtruth.txt is
     below ~max_ate_fraction of the ground-truth path length over the
     evaluated span;
+  - with camera_pose_topic set (and meta, the sequence's meta.json):
+    each frame's camera pose is its body pose times the extrinsic;
   - with imu_propagate_topic set: the state at IMU rate comes faster than
     min_imu_rate (by stamps), world -> body, and stays close to the frames'
     odometry between them.
 
 Private parameters: groundtruth (TUM file, required), odometry_topic,
-vins_odometry_topic and imu_propagate_topic (empty: not checked), min_rate, min_imu_rate, max_rate, max_ate_fraction, max_start_delay (s of bag time from the
+vins_odometry_topic, imu_propagate_topic, camera_pose_topic (empty: not checked), meta, min_rate, min_imu_rate, max_rate, max_ate_fraction, max_start_delay (s of bag time from the
 first ground-truth pose to the first odometry), drain (s of wall time to wait
 after the bag clock reached the end), timeout (s of wall time overall).
 The figures are printed so that the test log records them.
 """
 
+import json
 import math
 import os
 import sys
@@ -59,8 +62,9 @@ PKG = "e2vins"
 class Recorder:
     """Odometry and bag clock as they arrive (callbacks run on rospy threads)."""
 
-    def __init__(self, odometry_topic, vins_odometry_topic="", imu_propagate_topic=""):
+    def __init__(self, odometry_topic, vins_odometry_topic="", imu_propagate_topic="", camera_pose_topic=""):
         self.lock = threading.Lock()
+        self.camera = {}  # stamp -> (frame_id, child_frame_id, position, quaternion x y z w)
         self.imu_stamps, self.imu_positions, self.imu_frames = [], [], set()
         self.stamps, self.positions, self.quaternions, self.twists = [], [], [], []
         self.vins = {}  # stamp -> (frame_id, child_frame_id, position, twist) on VINS-Fusion's topic
@@ -74,6 +78,14 @@ class Recorder:
             rospy.Subscriber(vins_odometry_topic, Odometry, self.on_vins_odometry, queue_size=1000)
         if imu_propagate_topic:
             rospy.Subscriber(imu_propagate_topic, Odometry, self.on_imu_propagate, queue_size=5000)
+        if camera_pose_topic:
+            rospy.Subscriber(camera_pose_topic, Odometry, self.on_camera_pose, queue_size=1000)
+
+    def on_camera_pose(self, msg):
+        p, q = msg.pose.pose.position, msg.pose.pose.orientation
+        with self.lock:
+            self.camera[msg.header.stamp.to_nsec()] = (msg.header.frame_id, msg.child_frame_id,
+                                                       [p.x, p.y, p.z], [q.x, q.y, q.z, q.w])
 
     def on_imu_propagate(self, msg):
         p = msg.pose.pose.position
@@ -144,8 +156,9 @@ class EndToEndOdometryTest(unittest.TestCase):
         cls.gt_stamps, cls.gt_positions = tm.read_tum(cls.gt_path)
         cls.vins_topic = param("vins_odometry_topic", "")
         cls.imu_topic = param("imu_propagate_topic", "")
+        cls.camera_topic = param("camera_pose_topic", "")
         cls.recorder = Recorder(param("odometry_topic", "/e2vins_estimator/odometry"), cls.vins_topic,
-                                cls.imu_topic)
+                                cls.imu_topic, cls.camera_topic)
         bag_end = cls.gt_stamps[-1]
         drain, timeout = float(param("drain", 3.0)), float(param("timeout", 120.0))
         started = time.monotonic()
@@ -181,6 +194,7 @@ class EndToEndOdometryTest(unittest.TestCase):
             cls.imu_stamps = np.array(r.imu_stamps)
             cls.imu_positions = np.array(r.imu_positions).reshape(-1, 3)
             cls.imu_frames = set(r.imu_frames)
+            cls.camera = dict(r.camera)
         print("e2e: %s; %d odometry messages" % (cls.reason, len(cls.stamps)))
 
     def require_odometry(self, minimum=30):
@@ -273,6 +287,28 @@ class EndToEndOdometryTest(unittest.TestCase):
         self.assertGreaterEqual(inside.sum(), n // 2)
         self.assertLess(np.median(gaps), 0.05)
         self.assertLess(np.percentile(gaps, 95), 0.3)
+
+    def test_camera_pose(self):
+        """camera_pose: the body pose times the config's extrinsic (cam0), per frame."""
+        if not self.camera_topic:
+            self.skipTest("no camera_pose_topic")
+        self.require_odometry()
+        with open(param("meta", "")) as f:  # the simulator's meta.json: the config's extrinsic
+            body_T_cam = np.array(json.load(f)["body_T_cam0"], dtype=float).reshape(4, 4)
+        R = rotation_matrices(self.quaternions)
+        matched = 0
+        for k, stamp in enumerate(self.nsec):
+            if stamp not in self.camera:
+                continue
+            frame, child, position, quaternion = self.camera[stamp]
+            self.assertEqual((frame, child), ("world", "camera"))
+            expected_p = self.positions[k] + R[k] @ body_T_cam[:3, 3]
+            expected_R = R[k] @ body_T_cam[:3, :3]
+            self.assertLess(np.abs(np.array(position) - expected_p).max(), 1e-6)
+            self.assertLess(np.abs(rotation_matrices(np.array([quaternion]))[0] - expected_R).max(), 1e-6)
+            matched += 1
+        print("e2e: %d of %d odometry messages with a camera pose on %s" % (matched, len(self.nsec), self.camera_topic))
+        self.assertGreaterEqual(matched, len(self.nsec) - 2)
 
     def test_ate_against_ground_truth(self):
         self.require_odometry()

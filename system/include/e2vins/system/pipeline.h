@@ -76,6 +76,8 @@ struct FrameReport {
   bool pose_valid = false;
   TimedPose pose;
   Eigen::Vector3d velocity = Eigen::Vector3d::Zero();
+  // body <- cam0 in use at this frame (estimated with estimate_extrinsic).
+  Eigen::Matrix4d body_T_cam0 = Eigen::Matrix4d::Identity();
   size_t features = 0;
   double weight_sum = 0.0;
   int alternating_rounds = 0;
