@@ -25,17 +25,6 @@ inline Eigen::Vector3d velocityInBody(const Eigen::Quaterniond& q_wb, const Eige
   return q_wb.normalized().conjugate() * v_w;
 }
 
-// The camera's pose in the world from the body's and the body <- camera
-// extrinsic: T_wc = T_wb T_bc.
-inline TimedPose cameraPose(const TimedPose& body, const Eigen::Matrix4d& body_T_cam) {
-  TimedPose cam;
-  cam.t = body.t;
-  const Eigen::Quaterniond q_wb = body.q.normalized();
-  cam.q = (q_wb * Eigen::Quaterniond(Eigen::Matrix3d(body_T_cam.block<3, 3>(0, 0)))).normalized();
-  cam.p = body.p + q_wb * Eigen::Vector3d(body_T_cam.block<3, 1>(0, 3));
-  return cam;
-}
-
 // The extrinsic as a pose (of the camera in the body frame).
 inline TimedPose extrinsicPose(double t, const Eigen::Matrix4d& body_T_cam) {
   TimedPose pose;
@@ -43,6 +32,18 @@ inline TimedPose extrinsicPose(double t, const Eigen::Matrix4d& body_T_cam) {
   pose.q = Eigen::Quaterniond(Eigen::Matrix3d(body_T_cam.block<3, 3>(0, 0))).normalized();
   pose.p = body_T_cam.block<3, 1>(0, 3);
   return pose;
+}
+
+// The camera's pose in the world from the body's and the body <- camera
+// extrinsic: T_wc = T_wb T_bc.
+inline TimedPose cameraPose(const TimedPose& body, const Eigen::Matrix4d& body_T_cam) {
+  const TimedPose extrinsic = extrinsicPose(body.t, body_T_cam);
+  const Eigen::Quaterniond q_wb = body.q.normalized();
+  TimedPose cam;
+  cam.t = body.t;
+  cam.q = (q_wb * extrinsic.q).normalized();
+  cam.p = body.p + q_wb * extrinsic.p;
+  return cam;
 }
 
 inline nav_msgs::Odometry toMsg(const TimedPose& pose, const Eigen::Vector3d& velocity_world, const ros::Time& stamp,
